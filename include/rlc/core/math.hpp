@@ -1,0 +1,53 @@
+// Small numeric helpers shared by the components. All noexcept, no allocation.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace rlc {
+
+/// Scalar-typed pi.
+template <typename Scalar>
+inline constexpr Scalar kPi = Scalar(3.141592653589793238462643383279502884L);
+
+/// deg → rad. The paper's coefficients are in degrees; nothing else is.
+template <typename Scalar>
+constexpr Scalar deg_to_rad(Scalar deg) noexcept {
+  return deg * (kPi<Scalar> / Scalar(180));
+}
+
+/// rad → deg, for printing only.
+template <typename Scalar>
+constexpr Scalar rad_to_deg(Scalar rad) noexcept {
+  return rad * (Scalar(180) / kPi<Scalar>);
+}
+
+/// True when every coefficient of `m` is finite (no NaN, no Inf).
+template <typename Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return m.allFinite();
+}
+
+/// Wraps a phase onto [0, 1). Returns 0 for a non-finite input.
+template <typename Scalar>
+Scalar wrap_phase(Scalar phase) noexcept {
+  if (!std::isfinite(phase)) return Scalar(0);
+  Scalar wrapped = phase - std::floor(phase);
+  // phase - floor(phase) can round up to exactly 1 for tiny negative inputs.
+  return wrapped < Scalar(1) ? wrapped : Scalar(0);
+}
+
+/// sat(x) = clamp(x, -1, 1), the boundary-layer replacement of sgn.
+template <typename Scalar>
+constexpr Scalar saturate_unit(Scalar x) noexcept {
+  return x > Scalar(1) ? Scalar(1) : (x < Scalar(-1) ? Scalar(-1) : x);
+}
+
+/// sgn(x) with sgn(0) = 0.
+template <typename Scalar>
+constexpr Scalar sign(Scalar x) noexcept {
+  return Scalar((Scalar(0) < x) - (x < Scalar(0)));
+}
+
+}  // namespace rlc

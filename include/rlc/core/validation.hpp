@@ -1,0 +1,82 @@
+// Configuration-time validation helpers: each throws std::invalid_argument
+// with a message that names the offending field and its value. Use them in
+// constructors and configure(); never in the real-time path.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace rlc {
+
+/// Error thrown for a bad configuration value. what() reads
+/// "rlc: <field> = <value>: <reason>".
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+namespace detail {
+
+template <typename T>
+[[noreturn]] void throw_config_error(std::string_view field, const T& value,
+                                     std::string_view reason) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "rlc: " << field << " = " << value << ": " << reason;
+  throw ConfigError(os.str());
+}
+
+}  // namespace detail
+
+/// Throws unless `value` is finite.
+template <typename T>
+void require_finite(std::string_view field, T value) {
+  if (!std::isfinite(static_cast<double>(value)))
+    detail::throw_config_error(field, value, "must be a finite number");
+}
+
+/// Throws unless `value` is finite and > 0.
+template <typename T>
+void require_positive(std::string_view field, T value) {
+  require_finite(field, value);
+  if (!(value > T(0))) detail::throw_config_error(field, value, "must be > 0");
+}
+
+/// Throws unless `value` is finite and >= 0.
+template <typename T>
+void require_non_negative(std::string_view field, T value) {
+  require_finite(field, value);
+  if (!(value >= T(0))) detail::throw_config_error(field, value, "must be >= 0");
+}
+
+/// Throws unless lo <= value <= hi (and value finite).
+template <typename T>
+void require_in_range(std::string_view field, T value, T lo, T hi) {
+  require_finite(field, value);
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream reason;
+    reason << "must lie in [" << lo << ", " << hi << "]";
+    detail::throw_config_error(field, value, reason.str());
+  }
+}
+
+/// Applies `check` to every coefficient of an Eigen expression, naming the
+/// element as field[i] (or field(i,j) for matrices).
+template <typename Derived, typename Check>
+void require_each(std::string_view field, const Derived& m, Check check) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      std::ostringstream name;
+      name << field;
+      if (m.cols() == 1) name << '[' << i << ']';
+      else name << '(' << i << ',' << j << ')';
+      check(name.str(), m(i, j));
+    }
+}
+
+}  // namespace rlc

@@ -1,0 +1,7 @@
+// rlc — repetitive learning control for rope-driven lower-limb rehabilitation
+// robots (Wang, Li & Zhang, Actuators 2023). Umbrella header: includes every
+// component. Each component also has its own header, e.g. rlc/basis/basis.hpp.
+#pragma once
+
+#include "rlc/basis/basis.hpp"
+#include "rlc/trajectory/trajectory.hpp"

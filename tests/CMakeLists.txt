@@ -1,0 +1,45 @@
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+
+# Shared test support: the allocation counter (replaces global operator new).
+add_library(rlc_test_support STATIC support/alloc_counter.cpp)
+target_include_directories(rlc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(rlc_test_support PUBLIC rlc::rlc rlc_project_options GTest::gtest Threads::Threads)
+
+include(GoogleTest)
+
+# rlc_add_test(<name> SOURCES a.cpp ... [LABELS l ...] [LIBS lib ...])
+# One executable per component; every TEST() in it becomes one ctest test.
+function(rlc_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE rlc_test_support GTest::gtest_main ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+# One folder per component, each with its own CMakeLists.txt.
+foreach(component trajectory basis learning control model sim cable transport safety scenario mujoco)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
+
+# Packaging: install into a scratch prefix, then build and run an outside
+# project against it with find_package(rlc 0.1 CONFIG REQUIRED).
+set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/cmake_import/prefix)
+set(_consumer ${CMAKE_CURRENT_BINARY_DIR}/cmake_import/build)
+add_test(NAME packaging.install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_prefix})
+add_test(NAME packaging.consumer_configure
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake_import -B ${_consumer}
+          -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+          -DCMAKE_BUILD_TYPE=Release)
+add_test(NAME packaging.consumer_build COMMAND ${CMAKE_COMMAND} --build ${_consumer})
+add_test(NAME packaging.consumer_run COMMAND ${_consumer}/rlc_consumer)
+set_tests_properties(packaging.install PROPERTIES FIXTURES_SETUP rlc_installed LABELS packaging)
+set_tests_properties(packaging.consumer_configure PROPERTIES
+  FIXTURES_REQUIRED rlc_installed FIXTURES_SETUP rlc_consumer_configured LABELS packaging)
+set_tests_properties(packaging.consumer_build PROPERTIES
+  FIXTURES_REQUIRED rlc_consumer_configured FIXTURES_SETUP rlc_consumer_built LABELS packaging)
+set_tests_properties(packaging.consumer_run PROPERTIES
+  FIXTURES_REQUIRED rlc_consumer_built LABELS packaging)
