@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian packages rlc needs that are missing. Idempotent.
+#   scripts/deps.sh [extra-package ...]
+set -euo pipefail
+
+packages=(build-essential cmake clang libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
+          gnuplot-nox "$@")
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "deps: installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Builds and runs the whole rlc test suite (installs what is missing first).
+#   scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR]
+# Warnings are errors (-Wall -Wextra -Wpedantic -Werror).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+sanitize=OFF
+compiler=g++
+build_dir=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --sanitize) sanitize=ON ;;
+    --compiler) compiler="$2"; shift ;;
+    --build-dir) build_dir="$2"; shift ;;
+    *) echo "usage: scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR]" >&2; exit 2 ;;
+  esac
+  shift
+done
+[ -n "$build_dir" ] || build_dir="build/test-${compiler//+/x}$([ $sanitize = ON ] && echo -asan)"
+
+bash scripts/deps.sh
+[ -x tests/transport/snap7_server/install.sh ] && bash tests/transport/snap7_server/install.sh
+
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER="$compiler" \
+  -DRLC_WERROR=ON -DRLC_SANITIZE="$sanitize" -DRLC_BUILD_EXAMPLES=ON -DRLC_BUILD_BENCHMARKS=ON
+cmake --build "$build_dir" -j"$(nproc)"
+ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
