@@ -1,0 +1,90 @@
+// PD baseline the paper compares with: τ = −K_p e_f − K_d ė_f, clipped to
+// ±τ_max. Same input/output, fault handling and safe torque (zero) as
+// RepetitiveLearningController. For a fair comparison use
+// pd_gains_matching(rlc_gains) (gains.hpp): identical linear feedback.
+#pragma once
+
+#include "rlc/control/gains.hpp"
+#include "rlc/control/rlc_controller.hpp"
+#include "rlc/control/types.hpp"
+#include "rlc/core/math.hpp"
+#include "rlc/trajectory/phase_clock.hpp"
+
+#include <Eigen/Core>
+
+namespace rlc {
+
+template <typename Scalar, int Dof, typename Trajectory>
+requires PhaseTrajectory<Trajectory, Scalar, Dof>
+class PdController {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Dof, 1>;
+  using Gains = PdGains<Scalar, Dof>;
+  using Input = ControlInput<Scalar, Dof>;
+  using Output = ControlOutput<Scalar, Dof>;
+
+  /// Validates the gains (throws ConfigError naming field and value).
+  PdController(const Trajectory& trajectory, const Gains& gains)
+      : gains_(validated(gains)),
+        trajectory_(trajectory),
+        rate_per_speed_(Scalar(trajectory.omega_rad_s()) / (Scalar(2) * kPi<Scalar>)) {
+    require_positive("pd.trajectory.omega_rad_s", Scalar(trajectory.omega_rad_s()));
+  }
+
+  /// One control period. noexcept, no allocation. e_s, D̂, L̂ᵀΦ outputs are zero.
+  Output update(const Input& in) noexcept {
+    Output out;
+    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
+    if (out.status != ControlStatus::kOk) return out;
+    const auto desired = trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor);
+    const Vector e_f = in.position_rad - desired.position;
+    const Vector de_f = in.velocity_rad_s - desired.velocity;
+    if (!(e_f.allFinite() && de_f.allFinite())) {
+      out.status = ControlStatus::kInvalidInput;
+      return out;
+    }
+    if (!(e_f.cwiseAbs().maxCoeff() <= gains_.max_tracking_error_rad)) {
+      out.status = ControlStatus::kTrackingErrorLimit;
+      return out;
+    }
+    Vector tau = -gains_.kp.cwiseProduct(e_f) - gains_.kd.cwiseProduct(de_f);
+    if (!tau.allFinite()) {
+      out.status = ControlStatus::kInvalidInput;
+      return out;
+    }
+    const bool any_saturated =
+        detail::saturate_torque<Scalar, Dof>(tau, gains_.tau_max_nm, out.saturated);
+    out.torque_nm = tau;
+    out.e_f_rad = e_f;
+    out.status = any_saturated ? ControlStatus::kSaturated : ControlStatus::kOk;
+    return out;
+  }
+
+  /// Convenience: phase, speed and time from a clock read at the start of the period.
+  Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
+                const Vector& velocity_rad_s, Scalar dt_s) noexcept {
+    Input in;
+    in.phase = clock.phase();
+    in.speed_factor = clock.speed_factor();
+    in.time_s = clock.elapsed_s();
+    in.position_rad = position_rad;
+    in.velocity_rad_s = velocity_rad_s;
+    in.dt_s = dt_s;
+    return update(in);
+  }
+
+  const Gains& gains() const noexcept { return gains_; }
+  const Trajectory& trajectory() const noexcept { return trajectory_; }
+
+ private:
+  static const Gains& validated(const Gains& g) {
+    g.validate();
+    return g;
+  }
+
+  Gains gains_;
+  Trajectory trajectory_;
+  Scalar rate_per_speed_;
+};
+
+}  // namespace rlc
