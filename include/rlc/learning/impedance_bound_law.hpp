@@ -75,12 +75,13 @@ class ImpedanceBoundLaw {
   const Config& config() const noexcept { return config_; }
   const Schedule& schedule() const noexcept { return schedule_; }
 
-  /// One step of eq. (12) over [t_s, t_s + dt_s] with ‖e_s‖ (rad/s) and Φ held.
+  /// One step of eq. (12) over [t_s, t_s + dt_s] with ‖e_s‖ (rad/s) and Φ held;
+  /// t_s ≥ 0 is the time since start.
   LearnerStatus update(Scalar e_s_norm, const Vector4& phi, Scalar t_s, Scalar dt_s) noexcept {
     if (frozen_) return LearnerStatus::kFrozen;
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
     if (!(std::isfinite(e_s_norm) && e_s_norm >= Scalar(0)) || !phi.allFinite() ||
-        !std::isfinite(t_s))
+        !(std::isfinite(t_s) && t_s >= Scalar(0)))
       return LearnerStatus::kInvalidInput;
     const Scalar h = schedule_(t_s + Scalar(0.5) * dt_s);
     if (!(std::isfinite(h) && h >= Scalar(0))) return LearnerStatus::kInvalidInput;
