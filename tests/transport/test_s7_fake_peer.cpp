@@ -1,0 +1,291 @@
+// S7Client against the scripted loopback peer (fake_s7_peer.hpp).
+#include "rlc/transport/transport.hpp"
+
+#include "alloc_counter.hpp"
+#include "fake_s7_peer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <numeric>
+#include <vector>
+
+namespace {
+
+using namespace std::chrono_literals;
+using rlc::TransportStatus;
+using rlc::test::FakePeerOptions;
+using rlc::test::FakeS7Peer;
+
+rlc::S7ClientConfig config_for(const FakeS7Peer& peer) {
+  rlc::S7ClientConfig c;
+  c.port = peer.port();
+  c.connect_timeout = 2000ms;
+  return c;
+}
+
+rlc::Deadline in(std::chrono::milliseconds ms) { return rlc::TransportClock::now() + ms; }
+
+double ms_since(rlc::TransportClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(rlc::TransportClock::now() - t0).count();
+}
+
+TEST(S7FakePeer, DisconnectRequestOnConnectIsRejected) {
+  FakePeerOptions o;
+  o.on_connect = FakePeerOptions::OnConnect::kDisconnectRequest;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  EXPECT_EQ(client.connect(in(2000ms)), TransportStatus::kConnectionRejected);
+  EXPECT_FALSE(client.connected());
+}
+
+TEST(S7FakePeer, PeerClosingOnConnectIsRejected) {
+  FakePeerOptions o;
+  o.on_connect = FakePeerOptions::OnConnect::kClose;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  EXPECT_EQ(client.connect(in(2000ms)), TransportStatus::kConnectionRejected);
+  EXPECT_FALSE(client.connected());
+}
+
+TEST(S7FakePeer, NothingListeningIsConnectionRefused) {
+  std::uint16_t port = 0;
+  {
+    FakeS7Peer peer(FakePeerOptions{});
+    port = peer.port();
+  }  // closed again
+  rlc::S7ClientConfig c;
+  c.port = port;
+  rlc::S7Client client(c);
+  const auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.connect(in(1000ms)), TransportStatus::kConnectionRefused);
+  EXPECT_LT(ms_since(t0), 500.0);
+}
+
+TEST(S7FakePeer, JobsFitTheNegotiatedPdu) {
+  FakePeerOptions o;
+  o.pdu = 240;  // what an S7-1200 answers
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  EXPECT_EQ(client.pdu_length(), 240);
+  std::vector<std::uint8_t> data(1000);
+  std::iota(data.begin(), data.end(), std::uint8_t{7});
+  ASSERT_EQ(client.write_db(1, 3, data, in(2000ms)), TransportStatus::kOk);
+  std::vector<std::uint8_t> back(1000, 0);
+  ASSERT_EQ(client.read_db(1, 3, back, in(2000ms)), TransportStatus::kOk);
+  EXPECT_EQ(back, data);
+  // Peer's view: writes of at most 240 − 28 = 212 bytes, reads of at most
+  // 240 − 18 = 222, together covering [3, 1003) without gaps, request PDUs <= 240.
+  const auto jobs = peer.jobs();
+  std::uint32_t next_write = 3, next_read = 3;
+  int writes = 0, reads = 0;
+  for (const auto& j : jobs) {
+    EXPECT_LE(j.pdu_size, 240u);
+    if (j.function == 0x05) {
+      EXPECT_LE(j.count, 212u);
+      EXPECT_EQ(j.start, next_write);
+      next_write += j.count;
+      ++writes;
+    } else {
+      EXPECT_LE(j.count, 222u);
+      EXPECT_EQ(j.start, next_read);
+      next_read += j.count;
+      ++reads;
+    }
+  }
+  EXPECT_EQ(next_write, 1003u);
+  EXPECT_EQ(next_read, 1003u);
+  EXPECT_EQ(writes, 5);  // ceil(1000 / 212)
+  EXPECT_EQ(reads, 5);   // ceil(1000 / 222)
+}
+
+TEST(S7FakePeer, FragmentedTrickledRepliesAreReassembled) {
+  FakePeerOptions o;
+  o.fragments = 4;
+  o.trickle = true;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::vector<std::uint8_t> data(300);
+  std::iota(data.begin(), data.end(), std::uint8_t{1});
+  ASSERT_EQ(client.write_db(1, 100, data, in(3000ms)), TransportStatus::kOk);
+  std::vector<std::uint8_t> back(300, 0);
+  ASSERT_EQ(client.read_db(1, 100, back, in(3000ms)), TransportStatus::kOk);
+  EXPECT_EQ(back, data);
+}
+
+TEST(S7FakePeer, WrongPduReferenceIsProtocolErrorAndDropsLink) {
+  FakePeerOptions o;
+  o.wrong_ref = true;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kProtocolError);
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(client.stats().link_drops, 1u);
+}
+
+TEST(S7FakePeer, HeaderErrorIsPeerErrorAndKeepsLink) {
+  FakePeerOptions o;
+  o.error_class = 0x85;
+  o.error_code = 0x00;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kPeerError);
+  EXPECT_EQ(client.last_reply_error().error_class, 0x85);
+  EXPECT_TRUE(client.connected());
+}
+
+TEST(S7FakePeer, MissingDbAndPastEndMapToItemStatus) {
+  FakePeerOptions o;
+  o.db_size = 100;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[20] = {};
+  EXPECT_EQ(client.read_db(2, 0, b, in(1000ms)), TransportStatus::kNoSuchObject);
+  EXPECT_EQ(client.read_db(1, 90, b, in(1000ms)), TransportStatus::kAddressError);
+  EXPECT_EQ(client.write_db(1, 90, b, in(1000ms)), TransportStatus::kAddressError);
+  EXPECT_EQ(client.read_db(1, 80, b, in(1000ms)), TransportStatus::kOk);
+}
+
+TEST(S7FakePeer, LateReplyTimesOutWithinDeadlineThenIsDiscarded) {
+  FakePeerOptions o;
+  o.delay_job = 1;  // the first read after one write
+  o.delay = 80ms;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  const std::uint8_t pattern[4] = {9, 8, 7, 6};
+  ASSERT_EQ(client.write_db(1, 0, pattern, in(1000ms)), TransportStatus::kOk);
+  std::uint8_t b[4] = {};
+  auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.read_db(1, 0, b, t0 + 20ms), TransportStatus::kTimeout);
+  const double elapsed = ms_since(t0);
+  EXPECT_GE(elapsed, 20.0);
+  EXPECT_LT(elapsed, 35.0);
+  EXPECT_TRUE(client.connected());  // a late reply does not cost the link
+  ASSERT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kOk);
+  EXPECT_EQ(std::vector<std::uint8_t>(b, b + 4), std::vector<std::uint8_t>(pattern, pattern + 4));
+  EXPECT_EQ(client.stats().stale_replies, 1u);
+}
+
+TEST(S7FakePeer, OverdueReplyDropsLinkAndReconnects) {
+  FakePeerOptions o;
+  o.delay_job = 0;
+  o.delay = 400ms;
+  FakeS7Peer peer(o);
+  auto cfg = config_for(peer);
+  cfg.stale_reply_timeout = 100ms;
+  cfg.reconnect_interval = 0ms;
+  rlc::S7Client client(cfg);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(10ms)), TransportStatus::kTimeout);
+  // Every call keeps its own deadline while the stale reply is overdue.
+  for (int i = 0; i < 20 && client.connected(); ++i) {
+    const auto t0 = rlc::TransportClock::now();
+    EXPECT_EQ(client.read_db(1, 0, b, t0 + 10ms), TransportStatus::kTimeout);
+    EXPECT_LT(ms_since(t0), 25.0);
+  }
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(client.stats().link_drops, 1u);
+  // The peer serves one connection at a time: once it finished the old one,
+  // an automatic reconnect on the next call succeeds.
+  std::this_thread::sleep_for(400ms);
+  TransportStatus s = TransportStatus::kDisconnected;
+  for (int i = 0; i < 50 && s != TransportStatus::kOk; ++i) {
+    s = client.read_db(1, 0, b, in(200ms));
+    if (s != TransportStatus::kOk) std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(s, TransportStatus::kOk);
+  EXPECT_EQ(client.stats().connects, 2u);
+}
+
+TEST(S7FakePeer, DisconnectRequestMidSession) {
+  FakePeerOptions o;
+  o.disconnect_after_jobs = 2;
+  FakeS7Peer peer(o);
+  auto cfg = config_for(peer);
+  cfg.auto_reconnect = false;
+  rlc::S7Client client(cfg);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kOk);
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kOk);
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kDisconnected);
+  EXPECT_FALSE(client.connected());
+  // Without auto_reconnect the client stays down until reconnect().
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kDisconnected);
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(client.reconnect(in(2000ms)), TransportStatus::kOk);
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kOk);
+}
+
+TEST(S7FakePeer, InvalidRangesAreRefusedWithoutTraffic) {
+  FakeS7Peer peer(FakePeerOptions{});
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, std::span<std::uint8_t>(), in(100ms)),
+            TransportStatus::kInvalidArgument);
+  EXPECT_EQ(client.read_db(1, 0x1FFFFE, b, in(100ms)), TransportStatus::kInvalidArgument);
+  EXPECT_TRUE(peer.jobs().empty());
+}
+
+TEST(S7FakePeer, BlockExchangeDoesNotAllocate) {
+  FakeS7Peer peer(FakePeerOptions{});
+  rlc::S7TransportConfig cfg;
+  cfg.client = config_for(peer);
+  cfg.command_db = 1;
+  cfg.command_offset = 0;
+  cfg.feedback_db = 1;
+  cfg.feedback_offset = 200;
+  rlc::S7Transport transport(cfg);
+  ASSERT_EQ(transport.connect(in(2000ms)), TransportStatus::kOk);
+  // Put a valid feedback block into the peer's memory.
+  rlc::FeedbackBlock fb;
+  fb.cycle_counter = 5;
+  rlc::FeedbackBuffer fbuf;
+  ASSERT_EQ(rlc::encode(fb, fbuf), rlc::CodecStatus::kOk);
+  ASSERT_EQ(transport.client().write_db(1, 200, fbuf, in(1000ms)), TransportStatus::kOk);
+  rlc::CommandBlock cmd;
+  cmd.mode = rlc::PlcMode::kTorque;
+  rlc::FeedbackBlock got;
+  int ok = 0;
+  rlc::test::AllocationCounter counter;
+  for (int i = 0; i < 50; ++i) {
+    cmd.sequence = i;
+    ok += transport.write_command(cmd, in(1000ms)) == TransportStatus::kOk;
+    ok += transport.read_feedback(got, in(1000ms)) == TransportStatus::kOk;
+  }
+  EXPECT_EQ(transport.client().reconnect(in(2000ms)), TransportStatus::kOk);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(ok, 100);
+  EXPECT_EQ(got.cycle_counter, 5);
+}
+
+TEST(S7ClientConfig, RejectsBadValues) {
+  auto make = [](auto edit) {
+    rlc::S7ClientConfig c;
+    edit(c);
+    return rlc::S7Client(c);
+  };
+  EXPECT_THROW(make([](auto& c) { c.rack = 8; }), rlc::ConfigError);
+  EXPECT_THROW(make([](auto& c) { c.slot = 32; }), rlc::ConfigError);
+  EXPECT_THROW(make([](auto& c) { c.port = 0; }), rlc::ConfigError);
+  EXPECT_THROW(make([](auto& c) { c.requested_pdu = 10; }), rlc::ConfigError);
+  EXPECT_THROW(make([](auto& c) { c.host = ""; }), rlc::ConfigError);
+  EXPECT_THROW(make([](auto& c) { c.connect_timeout = std::chrono::milliseconds(0); }),
+               rlc::ConfigError);
+  EXPECT_NO_THROW(make([](auto& c) { c.rack = 7; c.slot = 31; }));
+  rlc::S7TransportConfig t;
+  t.command_offset = 3;
+  EXPECT_THROW(rlc::S7Transport{t}, rlc::ConfigError);
+}
+
+}  // namespace
