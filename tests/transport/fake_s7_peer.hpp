@@ -25,15 +25,16 @@ namespace rlc::test {
 struct FakePeerOptions {
   enum class OnConnect { kConfirm, kDisconnectRequest, kClose };
   OnConnect on_connect{OnConnect::kConfirm};
-  std::uint16_t pdu{480};          ///< PDU length answered to Setup Communication
-  int fragments{1};                ///< DT TPDUs per Read/Write reply
-  bool trickle{false};             ///< send replies a few bytes per send()
+  std::uint16_t pdu{480};              ///< PDU length answered to Setup Communication
+  int fragments{1};                    ///< DT TPDUs per Read/Write reply
+  bool trickle{false};                 ///< send replies a few bytes per send()
   std::chrono::milliseconds delay{0};  ///< delay before the reply of job `delay_job`
-  int delay_job{-1};               ///< 0-based Read/Write job index (over all connections) to delay
-  bool wrong_ref{false};           ///< answer Read/Write with PDU reference + 1
-  std::uint8_t error_class{0};     ///< header error class on Read/Write replies
+  int delay_job{-1};            ///< 0-based Read/Write job index (over all connections) to delay
+  bool wrong_ref{false};        ///< answer Read/Write with PDU reference + 1
+  std::uint8_t error_class{0};  ///< header error class on Read/Write replies
   std::uint8_t error_code{0};
-  int disconnect_after_jobs{-1};   ///< send a COTP DR instead of reply number N (over all connections)
+  int disconnect_after_jobs{
+      -1};  ///< send a COTP DR instead of reply number N (over all connections)
   std::uint16_t db_number{1};
   std::size_t db_size{2048};
 };
@@ -77,7 +78,9 @@ class FakeS7Peer {
 
  private:
   using Bytes = std::vector<std::uint8_t>;
-  static std::uint16_t u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] << 8 | p[1]); }
+  static std::uint16_t u16(const std::uint8_t* p) {
+    return static_cast<std::uint16_t>(p[0] << 8 | p[1]);
+  }
   static void put16(Bytes& b, std::size_t at, std::size_t v) {
     b[at] = static_cast<std::uint8_t>(v >> 8);
     b[at + 1] = static_cast<std::uint8_t>(v);
@@ -121,10 +124,16 @@ class FakeS7Peer {
   /// Sends an S7 PDU as `parts` DT TPDUs (EOT on the last one only).
   void send_pdu(int fd, const Bytes& pdu, int parts) {
     Bytes out;
-    const std::size_t step = (pdu.size() + static_cast<std::size_t>(parts) - 1) / static_cast<std::size_t>(parts);
+    const std::size_t step =
+        (pdu.size() + static_cast<std::size_t>(parts) - 1) / static_cast<std::size_t>(parts);
     for (std::size_t off = 0; off < pdu.size(); off += step) {
       const std::size_t n = std::min(step, pdu.size() - off);
-      Bytes f = {0x03, 0x00, 0x00, 0x00, 0x02, 0xF0,
+      Bytes f = {0x03,
+                 0x00,
+                 0x00,
+                 0x00,
+                 0x02,
+                 0xF0,
                  static_cast<std::uint8_t>(off + n == pdu.size() ? 0x80 : 0x00)};
       f.insert(f.end(), pdu.begin() + static_cast<std::ptrdiff_t>(off),
                pdu.begin() + static_cast<std::ptrdiff_t>(off + n));
@@ -191,8 +200,10 @@ class FakeS7Peer {
       }
       const std::uint16_t rref = opt_.wrong_ref ? static_cast<std::uint16_t>(ref + 1) : ref;
       std::uint8_t rc = 0xFF;
-      if (db != opt_.db_number) rc = 0x0A;
-      else if (j.start + j.count > db_.size()) rc = 0x05;
+      if (db != opt_.db_number)
+        rc = 0x0A;
+      else if (j.start + j.count > db_.size())
+        rc = 0x05;
       if (fn == 0x04) {
         Bytes data = {rc, 0x00, 0x00, 0x04};
         if (rc == 0xFF) {
@@ -203,7 +214,8 @@ class FakeS7Peer {
         send_pdu(fd, ack_data(rref, {0x04, 0x01}, data, opt_.error_class, opt_.error_code),
                  opt_.fragments);
       } else {
-        if (rc == 0xFF) std::copy(pdu.begin() + 28, pdu.begin() + 28 + j.count, db_.begin() + j.start);
+        if (rc == 0xFF)
+          std::copy(pdu.begin() + 28, pdu.begin() + 28 + j.count, db_.begin() + j.start);
         send_pdu(fd, ack_data(rref, {0x05, 0x01}, {rc}, opt_.error_class, opt_.error_code),
                  opt_.fragments);
       }

@@ -25,7 +25,9 @@ std::uint32_t read_be32(const std::uint8_t* p) {
   for (int i = 0; i < 4; ++i) v = v * 256u + p[i];
   return v;
 }
-std::uint16_t read_be16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] * 256u + p[1]); }
+std::uint16_t read_be16(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>(p[0] * 256u + p[1]);
+}
 float read_real(const std::uint8_t* p) {
   const std::uint32_t u = read_be32(p);
   float f;
@@ -171,12 +173,18 @@ TEST(BlockLayout, CommandFieldsAtTableOffsets) {
   for (const auto& f : rlc::command_layout::kFields) {
     const std::uint8_t* p = &buf[f.offset];
     const std::string name(f.name);
-    if (name == "layout_version") EXPECT_EQ(read_be16(p), 1);
-    else if (name == "mode") EXPECT_EQ(read_be16(p), static_cast<int>(c.mode));
-    else if (name == "sequence") EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(c.sequence));
-    else if (name == "leg_enable_mask") EXPECT_EQ(read_be16(p), c.leg_enable_mask);
-    else if (name == "reserved") EXPECT_EQ(read_be16(p), 0);
-    else if (name == "fault_bits") EXPECT_EQ(read_be32(p), c.fault_bits);
+    if (name == "layout_version")
+      EXPECT_EQ(read_be16(p), 1);
+    else if (name == "mode")
+      EXPECT_EQ(read_be16(p), static_cast<int>(c.mode));
+    else if (name == "sequence")
+      EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(c.sequence));
+    else if (name == "leg_enable_mask")
+      EXPECT_EQ(read_be16(p), c.leg_enable_mask);
+    else if (name == "reserved")
+      EXPECT_EQ(read_be16(p), 0);
+    else if (name == "fault_bits")
+      EXPECT_EQ(read_be32(p), c.fault_bits);
     else if (name == "leg[0].tension_n" || name == "leg[1].tension_n") {
       const int k = name[4] - '0';
       ASSERT_EQ(f.count, 6u);
@@ -204,21 +212,33 @@ TEST(BlockLayout, FeedbackFieldsAtTableOffsets) {
       for (int i = 0; i < v.size(); ++i)
         EXPECT_EQ(read_real(p + 4 * i), static_cast<float>(v[i])) << name << i;
     };
-    if (name == "layout_version") EXPECT_EQ(read_be16(p), 1);
-    else if (name == "mode") EXPECT_EQ(read_be16(p), static_cast<int>(fb.mode));
-    else if (name == "sequence_echo") EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(fb.sequence_echo));
-    else if (name == "cycle_counter") EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(fb.cycle_counter));
-    else if (name == "status_word") EXPECT_EQ(read_be16(p), fb.status_word);
-    else if (name == "leg_valid_mask") EXPECT_EQ(read_be16(p), fb.leg_valid_mask);
-    else if (name == "fault_bits") EXPECT_EQ(read_be32(p), fb.fault_bits);
+    if (name == "layout_version")
+      EXPECT_EQ(read_be16(p), 1);
+    else if (name == "mode")
+      EXPECT_EQ(read_be16(p), static_cast<int>(fb.mode));
+    else if (name == "sequence_echo")
+      EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(fb.sequence_echo));
+    else if (name == "cycle_counter")
+      EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(fb.cycle_counter));
+    else if (name == "status_word")
+      EXPECT_EQ(read_be16(p), fb.status_word);
+    else if (name == "leg_valid_mask")
+      EXPECT_EQ(read_be16(p), fb.leg_valid_mask);
+    else if (name == "fault_bits")
+      EXPECT_EQ(read_be32(p), fb.fault_bits);
     else if (name.rfind("leg[", 0) == 0) {
       const int k = name[4] - '0';
       const std::string member = name.substr(7);
-      if (member == "joint_angle_rad") reals(fb.leg[k].joint_angle_rad);
-      else if (member == "joint_velocity_rad_s") reals(fb.leg[k].joint_velocity_rad_s);
-      else if (member == "rope_length_m") reals(fb.leg[k].rope_length_m);
-      else if (member == "rope_force_n") reals(fb.leg[k].rope_force_n);
-      else ADD_FAILURE() << "field not covered by the test: " << name;
+      if (member == "joint_angle_rad")
+        reals(fb.leg[k].joint_angle_rad);
+      else if (member == "joint_velocity_rad_s")
+        reals(fb.leg[k].joint_velocity_rad_s);
+      else if (member == "rope_length_m")
+        reals(fb.leg[k].rope_length_m);
+      else if (member == "rope_force_n")
+        reals(fb.leg[k].rope_force_n);
+      else
+        ADD_FAILURE() << "field not covered by the test: " << name;
     } else {
       ADD_FAILURE() << "field not covered by the test: " << name;
     }
@@ -235,12 +255,12 @@ TEST(BlockLayout, StandardDbAlignmentRules) {
   for (const auto& f : rlc::command_layout::kFields) EXPECT_EQ(f.offset % 2, 0u) << f.name;
   for (const auto& f : rlc::feedback_layout::kFields) EXPECT_EQ(f.offset % 2, 0u) << f.name;
   // The checker itself rejects an odd offset, a gap and a short block.
-  constexpr std::array<rlc::BlockField, 2> odd{{{"a", 0, rlc::S7Type::kInt, 1, "-"},
-                                                {"b", 3, rlc::S7Type::kInt, 1, "-"}}};
-  constexpr std::array<rlc::BlockField, 2> gap{{{"a", 0, rlc::S7Type::kInt, 1, "-"},
-                                                {"b", 4, rlc::S7Type::kInt, 1, "-"}}};
-  constexpr std::array<rlc::BlockField, 2> ok{{{"a", 0, rlc::S7Type::kInt, 1, "-"},
-                                               {"b", 2, rlc::S7Type::kReal, 3, "-"}}};
+  constexpr std::array<rlc::BlockField, 2> odd{
+      {{"a", 0, rlc::S7Type::kInt, 1, "-"}, {"b", 3, rlc::S7Type::kInt, 1, "-"}}};
+  constexpr std::array<rlc::BlockField, 2> gap{
+      {{"a", 0, rlc::S7Type::kInt, 1, "-"}, {"b", 4, rlc::S7Type::kInt, 1, "-"}}};
+  constexpr std::array<rlc::BlockField, 2> ok{
+      {{"a", 0, rlc::S7Type::kInt, 1, "-"}, {"b", 2, rlc::S7Type::kReal, 3, "-"}}};
   static_assert(!rlc::is_standard_db_layout(odd, 5));
   static_assert(!rlc::is_standard_db_layout(gap, 6));
   static_assert(rlc::is_standard_db_layout(ok, 14));

@@ -24,7 +24,9 @@ rlc::S7ClientConfig config_for(const FakeS7Peer& peer) {
   return c;
 }
 
-rlc::Deadline in(std::chrono::milliseconds ms) { return rlc::TransportClock::now() + ms; }
+rlc::Deadline in(std::chrono::milliseconds ms) {
+  return rlc::TransportClock::now() + ms;
+}
 
 double ms_since(rlc::TransportClock::time_point t0) {
   return std::chrono::duration<double, std::milli>(rlc::TransportClock::now() - t0).count();
@@ -282,7 +284,10 @@ TEST(S7ClientConfig, RejectsBadValues) {
   EXPECT_THROW(make([](auto& c) { c.host = ""; }), rlc::ConfigError);
   EXPECT_THROW(make([](auto& c) { c.connect_timeout = std::chrono::milliseconds(0); }),
                rlc::ConfigError);
-  EXPECT_NO_THROW(make([](auto& c) { c.rack = 7; c.slot = 31; }));
+  EXPECT_NO_THROW(make([](auto& c) {
+    c.rack = 7;
+    c.slot = 31;
+  }));
   rlc::S7TransportConfig t;
   t.command_offset = 3;
   EXPECT_THROW(rlc::S7Transport{t}, rlc::ConfigError);

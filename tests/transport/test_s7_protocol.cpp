@@ -81,9 +81,24 @@ Bytes iso(const Bytes& s7pdu, bool last = true) {
 
 Bytes read_reply(std::uint16_t ref, std::uint8_t rc, std::uint8_t ts, const Bytes& data,
                  std::uint16_t len_field) {
-  Bytes p = {0x32, 0x03, 0x00, 0x00, static_cast<std::uint8_t>(ref >> 8),
-             static_cast<std::uint8_t>(ref), 0x00, 0x02, 0x00, 0x00, 0x00, 0x00, 0x04, 0x01,
-             rc, ts, static_cast<std::uint8_t>(len_field >> 8), static_cast<std::uint8_t>(len_field)};
+  Bytes p = {0x32,
+             0x03,
+             0x00,
+             0x00,
+             static_cast<std::uint8_t>(ref >> 8),
+             static_cast<std::uint8_t>(ref),
+             0x00,
+             0x02,
+             0x00,
+             0x00,
+             0x00,
+             0x00,
+             0x04,
+             0x01,
+             rc,
+             ts,
+             static_cast<std::uint8_t>(len_field >> 8),
+             static_cast<std::uint8_t>(len_field)};
   p.insert(p.end(), data.begin(), data.end());
   const std::size_t dl = 4 + data.size();
   p[8] = static_cast<std::uint8_t>(dl >> 8);
@@ -111,8 +126,8 @@ TEST(S7Parse, ConnectionConfirm) {
 }
 
 TEST(S7Parse, SetupReply) {
-  const Bytes p = {0x32, 0x03, 0x00, 0x00, 0x00, 0x05, 0x00, 0x08, 0x00, 0x00, 0x00, 0x00,
-                   0xF0, 0x00, 0x00, 0x01, 0x00, 0x01, 0x00, 0xF0};
+  const Bytes p = {0x32, 0x03, 0x00, 0x00, 0x00, 0x05, 0x00, 0x08, 0x00, 0x00,
+                   0x00, 0x00, 0xF0, 0x00, 0x00, 0x01, 0x00, 0x01, 0x00, 0xF0};
   std::uint16_t pdu = 0;
   s7::ReplyError err;
   EXPECT_EQ(s7::parse_setup_reply(p, 5, pdu, err), TransportStatus::kOk);
@@ -173,7 +188,8 @@ TEST(S7Parse, ReadReplyItemCodes) {
 }
 
 TEST(S7Parse, WriteReply) {
-  Bytes p = {0x32, 0x03, 0x00, 0x00, 0x00, 0x02, 0x00, 0x02, 0x00, 0x01, 0x00, 0x00, 0x05, 0x01, 0xFF};
+  Bytes p = {0x32, 0x03, 0x00, 0x00, 0x00, 0x02, 0x00, 0x02,
+             0x00, 0x01, 0x00, 0x00, 0x05, 0x01, 0xFF};
   s7::ReplyError err;
   EXPECT_EQ(s7::parse_write_reply(p, 2, err), TransportStatus::kOk);
   p[14] = 0x05;

@@ -24,7 +24,9 @@ constexpr std::int32_t get_i32(const std::uint8_t* p) noexcept {
   return static_cast<std::int32_t>(get_u32(p));
 }
 /// S7 REAL: IEEE-754 binary32, big-endian.
-constexpr float get_f32(const std::uint8_t* p) noexcept { return std::bit_cast<float>(get_u32(p)); }
+constexpr float get_f32(const std::uint8_t* p) noexcept {
+  return std::bit_cast<float>(get_u32(p));
+}
 
 constexpr void put_u16(std::uint8_t* p, std::uint16_t v) noexcept {
   p[0] = static_cast<std::uint8_t>(v >> 8);
@@ -47,6 +49,8 @@ constexpr void put_i16(std::uint8_t* p, std::int16_t v) noexcept {
 constexpr void put_i32(std::uint8_t* p, std::int32_t v) noexcept {
   put_u32(p, static_cast<std::uint32_t>(v));
 }
-constexpr void put_f32(std::uint8_t* p, float v) noexcept { put_u32(p, std::bit_cast<std::uint32_t>(v)); }
+constexpr void put_f32(std::uint8_t* p, float v) noexcept {
+  put_u32(p, std::bit_cast<std::uint32_t>(v));
+}
 
 }  // namespace rlc::be

@@ -62,11 +62,12 @@ inline constexpr std::uint32_t kJointLimit = 1u << 4;         ///< joint range o
 
 /// Bits of the feedback fault word (PLC → controller).
 namespace plc_fault {
-inline constexpr std::uint32_t kDriveLeg0Mask = 0x3Fu;      ///< bit i: drive unit of rope i, leg 0
-inline constexpr std::uint32_t kDriveLeg1Mask = 0x3Fu << 8;  ///< bit 8+i: drive unit of rope i, leg 1
+inline constexpr std::uint32_t kDriveLeg0Mask = 0x3Fu;  ///< bit i: drive unit of rope i, leg 0
+inline constexpr std::uint32_t kDriveLeg1Mask = 0x3Fu
+                                                << 8;  ///< bit 8+i: drive unit of rope i, leg 1
 inline constexpr std::uint32_t kEmergencyStop = 1u << 16;
-inline constexpr std::uint32_t kWatchdog = 1u << 17;       ///< command heartbeat lost
-inline constexpr std::uint32_t kOverTension = 1u << 18;    ///< measured force above the limit
+inline constexpr std::uint32_t kWatchdog = 1u << 17;     ///< command heartbeat lost
+inline constexpr std::uint32_t kOverTension = 1u << 18;  ///< measured force above the limit
 inline constexpr std::uint32_t kRopeLengthLimit = 1u << 19;
 inline constexpr std::uint32_t kBadCommand = 1u << 20;  ///< PLC rejected the command block
 }  // namespace plc_fault
@@ -81,11 +82,16 @@ constexpr std::size_t s7_type_size(S7Type t) noexcept {
 }
 constexpr std::string_view s7_type_name(S7Type t) noexcept {
   switch (t) {
-    case S7Type::kInt: return "INT";
-    case S7Type::kDInt: return "DINT";
-    case S7Type::kWord: return "WORD";
-    case S7Type::kDWord: return "DWORD";
-    case S7Type::kReal: return "REAL";
+    case S7Type::kInt:
+      return "INT";
+    case S7Type::kDInt:
+      return "DINT";
+    case S7Type::kWord:
+      return "WORD";
+    case S7Type::kDWord:
+      return "DWORD";
+    case S7Type::kReal:
+      return "REAL";
   }
   return "?";
 }
@@ -135,7 +141,7 @@ inline constexpr std::size_t kLegValidMask = 14;  // WORD, bit k = leg k data va
 inline constexpr std::size_t kFaultBits = 16;     // DWORD, plc_fault
 inline constexpr std::size_t kLeg0 = 20;          // first leg record
 // Offsets inside one leg record:
-inline constexpr std::size_t kJointAngle = 0;                                  // 2 REAL, rad
+inline constexpr std::size_t kJointAngle = 0;                                   // 2 REAL, rad
 inline constexpr std::size_t kJointVelocity = kJointAngle + 4 * kJointsPerLeg;  // 2 REAL, rad/s
 inline constexpr std::size_t kRopeLength = kJointVelocity + 4 * kJointsPerLeg;  // 6 REAL, m
 inline constexpr std::size_t kRopeForce = kRopeLength + 4 * kRopesPerLeg;       // 6 REAL, N
@@ -151,8 +157,7 @@ inline constexpr std::array<BlockField, 15> kFields{{
     {"leg_valid_mask", kLegValidMask, S7Type::kWord, 1, "-"},
     {"fault_bits", kFaultBits, S7Type::kDWord, 1, "-"},
     {"leg[0].joint_angle_rad", kLeg0 + kJointAngle, S7Type::kReal, kJointsPerLeg, "rad"},
-    {"leg[0].joint_velocity_rad_s", kLeg0 + kJointVelocity, S7Type::kReal, kJointsPerLeg,
-     "rad/s"},
+    {"leg[0].joint_velocity_rad_s", kLeg0 + kJointVelocity, S7Type::kReal, kJointsPerLeg, "rad/s"},
     {"leg[0].rope_length_m", kLeg0 + kRopeLength, S7Type::kReal, kRopesPerLeg, "m"},
     {"leg[0].rope_force_n", kLeg0 + kRopeForce, S7Type::kReal, kRopesPerLeg, "N"},
     {"leg[1].joint_angle_rad", kLeg0 + kLegStride + kJointAngle, S7Type::kReal, kJointsPerLeg,
@@ -192,9 +197,9 @@ template <typename Scalar>
 struct BasicCommandBlock {
   using Tensions = Eigen::Matrix<Scalar, kRopesPerLeg, 1>;
   PlcMode mode{PlcMode::kIdle};
-  std::int32_t sequence{0};           ///< heartbeat: +1 every control period (wraps)
-  std::uint16_t leg_enable_mask{0};   ///< bit k: leg k is driven
-  std::uint32_t fault_bits{0};        ///< controller_fault bits
+  std::int32_t sequence{0};          ///< heartbeat: +1 every control period (wraps)
+  std::uint16_t leg_enable_mask{0};  ///< bit k: leg k is driven
+  std::uint32_t fault_bits{0};       ///< controller_fault bits
   std::array<Tensions, kMaxLegs> tension_n{Tensions::Zero(), Tensions::Zero()};  ///< [leg](rope), N
 };
 
@@ -212,12 +217,12 @@ struct BasicLegFeedback {
 /// Feedback block contents (layout_version implicit).
 template <typename Scalar>
 struct BasicFeedbackBlock {
-  PlcMode mode{PlcMode::kIdle};    ///< mode the PLC executes
-  std::int32_t sequence_echo{0};   ///< last command sequence the PLC received
-  std::int32_t cycle_counter{0};   ///< PLC cycle counter (wraps)
-  std::uint16_t status_word{0};    ///< plc_status bits
+  PlcMode mode{PlcMode::kIdle};     ///< mode the PLC executes
+  std::int32_t sequence_echo{0};    ///< last command sequence the PLC received
+  std::int32_t cycle_counter{0};    ///< PLC cycle counter (wraps)
+  std::uint16_t status_word{0};     ///< plc_status bits
   std::uint16_t leg_valid_mask{0};  ///< bit k: leg k data valid
-  std::uint32_t fault_bits{0};     ///< plc_fault bits
+  std::uint32_t fault_bits{0};      ///< plc_fault bits
   std::array<BasicLegFeedback<Scalar>, kMaxLegs> leg{};
 };
 
@@ -231,7 +236,9 @@ namespace detail {
 
 inline constexpr std::uint16_t kLegMaskAll = (1u << kMaxLegs) - 1u;
 
-constexpr bool valid_mode(std::int16_t m) noexcept { return m >= 0 && m < kPlcModeCount; }
+constexpr bool valid_mode(std::int16_t m) noexcept {
+  return m >= 0 && m < kPlcModeCount;
+}
 
 /// Writes `v` as REAL; fails on NaN/Inf or a magnitude beyond float range.
 template <typename Scalar>
@@ -331,7 +338,8 @@ CodecStatus encode(const BasicFeedbackBlock<Scalar>& in, FeedbackBuffer& out) no
     std::uint8_t* leg = &b[L::kLeg0 + k * L::kLegStride];
     const auto& f = in.leg[k];
     CodecStatus s = detail::put_reals(leg + L::kJointAngle, f.joint_angle_rad);
-    if (s == CodecStatus::kOk) s = detail::put_reals(leg + L::kJointVelocity, f.joint_velocity_rad_s);
+    if (s == CodecStatus::kOk)
+      s = detail::put_reals(leg + L::kJointVelocity, f.joint_velocity_rad_s);
     if (s == CodecStatus::kOk) s = detail::put_reals(leg + L::kRopeLength, f.rope_length_m);
     if (s == CodecStatus::kOk) s = detail::put_reals(leg + L::kRopeForce, f.rope_force_n);
     if (s != CodecStatus::kOk) return s;
@@ -361,7 +369,8 @@ CodecStatus decode(const FeedbackBuffer& in, BasicFeedbackBlock<Scalar>& out) no
     const std::uint8_t* leg = &in[L::kLeg0 + k * L::kLegStride];
     auto& g = f.leg[k];
     CodecStatus s = detail::get_reals(leg + L::kJointAngle, g.joint_angle_rad);
-    if (s == CodecStatus::kOk) s = detail::get_reals(leg + L::kJointVelocity, g.joint_velocity_rad_s);
+    if (s == CodecStatus::kOk)
+      s = detail::get_reals(leg + L::kJointVelocity, g.joint_velocity_rad_s);
     if (s == CodecStatus::kOk) s = detail::get_reals(leg + L::kRopeLength, g.rope_length_m);
     if (s == CodecStatus::kOk) s = detail::get_reals(leg + L::kRopeForce, g.rope_force_n);
     if (s != CodecStatus::kOk) return s;

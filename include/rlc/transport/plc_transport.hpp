@@ -16,8 +16,10 @@ namespace rlc {
 template <typename T, typename Scalar = double>
 concept PlcTransport = requires(T& t, const BasicCommandBlock<Scalar>& command,
                                 BasicFeedbackBlock<Scalar>& feedback, Deadline deadline) {
-  { t.write_command(command, deadline) } noexcept -> std::same_as<TransportStatus>;
-  { t.read_feedback(feedback, deadline) } noexcept -> std::same_as<TransportStatus>;
+  { t.write_command(command, deadline) }
+  noexcept->std::same_as<TransportStatus>;
+  { t.read_feedback(feedback, deadline) }
+  noexcept->std::same_as<TransportStatus>;
 };
 
 }  // namespace rlc

@@ -23,13 +23,13 @@
 #include "rlc/transport/status.hpp"
 
 #include <arpa/inet.h>
-#include <cerrno>
 #include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <cerrno>
 
 #include <algorithm>
 #include <chrono>
@@ -46,10 +46,10 @@ struct S7ClientConfig {
   std::string host{"127.0.0.1"};  ///< IPv4 address or host name (resolved once, at construction)
   std::uint16_t port{102};        ///< ISO-on-TCP port
   s7::ConnectionType connection_type{s7::ConnectionType::kPG};
-  int rack{0};                     ///< 0..7 (S7-1200/1500: 0)
-  int slot{1};                     ///< 0..31 (S7-1200/1500: 1; S7-300: 2)
-  std::uint16_t local_tsap{0x0100};  ///< calling TSAP
-  std::uint16_t requested_pdu{480};  ///< PDU length asked for in Setup Communication
+  int rack{0};                                      ///< 0..7 (S7-1200/1500: 0)
+  int slot{1};                                      ///< 0..31 (S7-1200/1500: 1; S7-300: 2)
+  std::uint16_t local_tsap{0x0100};                 ///< calling TSAP
+  std::uint16_t requested_pdu{480};                 ///< PDU length asked for in Setup Communication
   std::chrono::milliseconds connect_timeout{3000};  ///< used by connect() without a deadline
   std::chrono::milliseconds stale_reply_timeout{1000};  ///< wait for a timed-out job's reply
   bool auto_reconnect{true};  ///< reconnect on the next call after the link dropped
@@ -58,12 +58,12 @@ struct S7ClientConfig {
 
 /// Counters for diagnostics and tests.
 struct S7ClientStats {
-  std::uint64_t jobs{0};             ///< Read/Write Var jobs sent
-  std::uint64_t connects{0};         ///< successful connects (incl. reconnects)
+  std::uint64_t jobs{0};              ///< Read/Write Var jobs sent
+  std::uint64_t connects{0};          ///< successful connects (incl. reconnects)
   std::uint64_t connect_attempts{0};  ///< all connect attempts
-  std::uint64_t timeouts{0};         ///< calls that returned kTimeout
-  std::uint64_t stale_replies{0};    ///< late replies received and discarded
-  std::uint64_t link_drops{0};       ///< times the link was closed after an error
+  std::uint64_t timeouts{0};          ///< calls that returned kTimeout
+  std::uint64_t stale_replies{0};     ///< late replies received and discarded
+  std::uint64_t link_drops{0};        ///< times the link was closed after an error
 };
 
 class S7Client {
@@ -124,7 +124,9 @@ class S7Client {
     }
     return s;
   }
-  TransportStatus connect() noexcept { return connect(TransportClock::now() + cfg_.connect_timeout); }
+  TransportStatus connect() noexcept {
+    return connect(TransportClock::now() + cfg_.connect_timeout);
+  }
 
   /// Same as connect(deadline): drops the link and connects again.
   TransportStatus reconnect(Deadline deadline) noexcept { return connect(deadline); }
@@ -157,7 +159,8 @@ class S7Client {
           s7::build_read_request(tx_, ref, area, db, static_cast<std::uint32_t>(start + off),
                                  static_cast<std::uint16_t>(n));
       if (const auto s = transact(len, ref, deadline); s != TransportStatus::kOk) return s;
-      const auto s = s7::parse_read_reply(reassembler_.pdu(), ref, out.subspan(off, n), last_error_);
+      const auto s =
+          s7::parse_read_reply(reassembler_.pdu(), ref, out.subspan(off, n), last_error_);
       reassembler_.reset();
       if (s != TransportStatus::kOk) return job_failed(s);
     }
@@ -412,8 +415,8 @@ class S7Client {
     const auto s = s7::parse_setup_reply(reassembler_.pdu(), ref, negotiated, last_error_);
     reassembler_.reset();
     if (s != TransportStatus::kOk) return s;
-    const std::size_t usable = std::min<std::size_t>(
-        {negotiated, cfg_.requested_pdu, tpdu_size - s7::kCotpDtHeaderSize});
+    const std::size_t usable =
+        std::min<std::size_t>({negotiated, cfg_.requested_pdu, tpdu_size - s7::kCotpDtHeaderSize});
     if (usable < s7::kMinPduLength) return TransportStatus::kProtocolError;
     pdu_length_ = static_cast<std::uint16_t>(usable);
     return TransportStatus::kOk;

@@ -19,7 +19,7 @@
 namespace rlc::s7 {
 
 inline constexpr std::size_t kTpktHeaderSize = 4;
-inline constexpr std::size_t kCotpDtHeaderSize = 3;                        // 02 F0 80
+inline constexpr std::size_t kCotpDtHeaderSize = 3;                                 // 02 F0 80
 inline constexpr std::size_t kIsoHeaderSize = kTpktHeaderSize + kCotpDtHeaderSize;  // 7
 inline constexpr std::size_t kJobHeaderSize = 10;  // S7 header of a job
 inline constexpr std::size_t kAckHeaderSize = 12;  // S7 header of an ack / ack-data
@@ -28,7 +28,7 @@ inline constexpr std::size_t kItemSpecSize = 12;
 inline constexpr std::size_t kReadReplyOverhead = kAckHeaderSize + 2 + 4;  // 18
 /// Write Var job overhead: job header + function/count + item spec + item header.
 inline constexpr std::size_t kWriteJobOverhead = kJobHeaderSize + 2 + kItemSpecSize + 4;  // 28
-inline constexpr std::size_t kReadJobSize = kJobHeaderSize + 2 + kItemSpecSize;          // 24
+inline constexpr std::size_t kReadJobSize = kJobHeaderSize + 2 + kItemSpecSize;           // 24
 inline constexpr std::size_t kConnectionRequestSize = 22;
 inline constexpr std::size_t kSetupJobSize = kJobHeaderSize + 8;  // 18
 /// Largest byte address a 24-bit bit address can name.
@@ -44,28 +44,35 @@ enum class Area : std::uint8_t { kInputs = 0x81, kOutputs = 0x82, kFlags = 0x83,
 
 /// Called (remote) TSAP = (type << 8) | (rack << 5) | slot; rack 0..7, slot 0..31.
 constexpr std::uint16_t remote_tsap(ConnectionType type, unsigned rack, unsigned slot) noexcept {
-  return static_cast<std::uint16_t>((unsigned(type) << 8) | ((rack & 0x07u) << 5) |
-                                    (slot & 0x1Fu));
+  return static_cast<std::uint16_t>((unsigned(type) << 8) | ((rack & 0x07u) << 5) | (slot & 0x1Fu));
 }
 
 /// Error details of the last reply (for diagnostics next to the status).
 struct ReplyError {
-  std::uint8_t error_class{0};         ///< S7 header error class (0 = fine)
-  std::uint8_t error_code{0};          ///< S7 header error code
+  std::uint8_t error_class{0};          ///< S7 header error class (0 = fine)
+  std::uint8_t error_code{0};           ///< S7 header error code
   std::uint8_t item_return_code{0xFF};  ///< data item return code (0xFF = success)
 };
 
 /// Maps a Read/Write Var item return code to a status (0xFF = kOk).
 constexpr TransportStatus map_item_return_code(std::uint8_t rc) noexcept {
   switch (rc) {
-    case 0xFF: return TransportStatus::kOk;
-    case 0x0A: return TransportStatus::kNoSuchObject;
-    case 0x05: return TransportStatus::kAddressError;
-    case 0x03: return TransportStatus::kAccessDenied;
-    case 0x06: return TransportStatus::kTypeNotSupported;
-    case 0x07: return TransportStatus::kDataTypeMismatch;
-    case 0x01: return TransportStatus::kHardwareFault;
-    default: return TransportStatus::kItemError;
+    case 0xFF:
+      return TransportStatus::kOk;
+    case 0x0A:
+      return TransportStatus::kNoSuchObject;
+    case 0x05:
+      return TransportStatus::kAddressError;
+    case 0x03:
+      return TransportStatus::kAccessDenied;
+    case 0x06:
+      return TransportStatus::kTypeNotSupported;
+    case 0x07:
+      return TransportStatus::kDataTypeMismatch;
+    case 0x01:
+      return TransportStatus::kHardwareFault;
+    default:
+      return TransportStatus::kItemError;
   }
 }
 
@@ -109,13 +116,28 @@ inline void put_item_spec(std::uint8_t* p, Area area, std::uint16_t db, std::uin
 inline std::size_t build_connection_request(std::span<std::uint8_t> out, std::uint16_t local_tsap,
                                             std::uint16_t called_tsap) noexcept {
   if (out.size() < kConnectionRequestSize) return 0;
-  const std::uint8_t f[kConnectionRequestSize] = {
-      0x03, 0x00, 0x00, 0x16,                    // TPKT, length 22
-      0x11, 0xE0, 0x00, 0x00, 0x00, 0x01, 0x00,  // LI 17, CR, dst ref 0, src ref 1, class 0
-      0xC0, 0x01, 0x0A,                          // TPDU size 2^10
-      0xC1, 0x02, static_cast<std::uint8_t>(local_tsap >> 8), static_cast<std::uint8_t>(local_tsap),
-      0xC2, 0x02, static_cast<std::uint8_t>(called_tsap >> 8),
-      static_cast<std::uint8_t>(called_tsap)};
+  const std::uint8_t f[kConnectionRequestSize] = {0x03,
+                                                  0x00,
+                                                  0x00,
+                                                  0x16,  // TPKT, length 22
+                                                  0x11,
+                                                  0xE0,
+                                                  0x00,
+                                                  0x00,
+                                                  0x00,
+                                                  0x01,
+                                                  0x00,  // LI 17, CR, dst ref 0, src ref 1, class 0
+                                                  0xC0,
+                                                  0x01,
+                                                  0x0A,  // TPDU size 2^10
+                                                  0xC1,
+                                                  0x02,
+                                                  static_cast<std::uint8_t>(local_tsap >> 8),
+                                                  static_cast<std::uint8_t>(local_tsap),
+                                                  0xC2,
+                                                  0x02,
+                                                  static_cast<std::uint8_t>(called_tsap >> 8),
+                                                  static_cast<std::uint8_t>(called_tsap)};
   std::memcpy(out.data(), f, sizeof f);
   return kConnectionRequestSize;
 }
@@ -138,8 +160,8 @@ inline std::size_t build_setup_communication(std::span<std::uint8_t> out, std::u
 }
 
 /// Read Var job for `count` bytes from `start_byte` (31 bytes).
-inline std::size_t build_read_request(std::span<std::uint8_t> out, std::uint16_t pdu_ref,
-                                      Area area, std::uint16_t db, std::uint32_t start_byte,
+inline std::size_t build_read_request(std::span<std::uint8_t> out, std::uint16_t pdu_ref, Area area,
+                                      std::uint16_t db, std::uint32_t start_byte,
                                       std::uint16_t count) noexcept {
   constexpr std::size_t size = kIsoHeaderSize + kReadJobSize;
   if (out.size() < size || start_byte > kMaxByteAddress || count == 0) return 0;
@@ -262,7 +284,8 @@ class PduReassembler {
       size_ = 0;
       return TransportStatus::kProtocolError;
     }
-    if (!dt.payload.empty()) std::memcpy(storage_.data() + size_, dt.payload.data(), dt.payload.size());
+    if (!dt.payload.empty())
+      std::memcpy(storage_.data() + size_, dt.payload.data(), dt.payload.size());
     size_ += dt.payload.size();
     return dt.last ? TransportStatus::kOk : TransportStatus::kIncomplete;
   }
@@ -384,7 +407,8 @@ inline TransportStatus parse_read_reply(std::span<const std::uint8_t> pdu,
     case 0x07:  // REAL: bytes
     case 0x09:  // octet string: bytes
       break;
-    default: return TransportStatus::kProtocolError;
+    default:
+      return TransportStatus::kProtocolError;
   }
   // Exactly the bytes asked for; one fill byte after odd data is tolerated.
   if (n != dest.size() || h.data.size() < 4 + n || h.data.size() > 4 + n + 1)

@@ -14,16 +14,15 @@ namespace rlc {
 
 struct S7TransportConfig {
   S7ClientConfig client{};
-  std::uint16_t command_db{100};      ///< DB holding the command block
-  std::uint32_t command_offset{0};    ///< byte offset of the block inside it (even)
-  std::uint16_t feedback_db{101};     ///< DB holding the feedback block
-  std::uint32_t feedback_offset{0};   ///< byte offset of the block inside it (even)
+  std::uint16_t command_db{100};     ///< DB holding the command block
+  std::uint32_t command_offset{0};   ///< byte offset of the block inside it (even)
+  std::uint16_t feedback_db{101};    ///< DB holding the feedback block
+  std::uint32_t feedback_offset{0};  ///< byte offset of the block inside it (even)
 };
 
 class S7Transport {
  public:
-  explicit S7Transport(S7TransportConfig config)
-      : cfg_(config), client_(std::move(config.client)) {
+  explicit S7Transport(S7TransportConfig config) : cfg_(config), client_(std::move(config.client)) {
     if (cfg_.command_offset % 2 != 0)
       detail::throw_config_error("s7.command_offset", cfg_.command_offset, "must be even");
     if (cfg_.feedback_offset % 2 != 0)

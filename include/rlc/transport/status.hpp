@@ -28,9 +28,9 @@ enum class TransportStatus : std::uint8_t {
   kDataTypeMismatch,    ///< item return code 0x07: data type / size inconsistent
   kHardwareFault,       ///< item return code 0x01: hardware fault
   kItemError,           ///< any other item return code (see S7Client::last_error())
-  kInvalidArgument,     ///< the caller's request cannot be sent (empty range, beyond 24-bit address)
-  kBadBlock,            ///< the block failed to encode/decode (see the CodecStatus)
-  kIncomplete,          ///< parsers only: more bytes are needed (never returned by a client call)
+  kInvalidArgument,  ///< the caller's request cannot be sent (empty range, beyond 24-bit address)
+  kBadBlock,         ///< the block failed to encode/decode (see the CodecStatus)
+  kIncomplete,       ///< parsers only: more bytes are needed (never returned by a client call)
 };
 
 /// Result of encoding or decoding a command/feedback data block.
@@ -45,35 +45,58 @@ enum class CodecStatus : std::uint8_t {
 
 constexpr std::string_view to_string(TransportStatus s) noexcept {
   switch (s) {
-    case TransportStatus::kOk: return "ok";
-    case TransportStatus::kTimeout: return "timeout";
-    case TransportStatus::kDisconnected: return "disconnected";
-    case TransportStatus::kConnectionRefused: return "connection refused";
-    case TransportStatus::kConnectionRejected: return "ISO connection rejected (rack/slot/TSAP)";
-    case TransportStatus::kProtocolError: return "protocol error";
-    case TransportStatus::kPeerError: return "peer error (S7 error class/code)";
-    case TransportStatus::kNoSuchObject: return "object does not exist";
-    case TransportStatus::kAddressError: return "address out of range";
-    case TransportStatus::kAccessDenied: return "access denied";
-    case TransportStatus::kTypeNotSupported: return "transport size not supported";
-    case TransportStatus::kDataTypeMismatch: return "data type inconsistent";
-    case TransportStatus::kHardwareFault: return "hardware fault";
-    case TransportStatus::kItemError: return "item error";
-    case TransportStatus::kInvalidArgument: return "invalid argument";
-    case TransportStatus::kBadBlock: return "bad data block";
-    case TransportStatus::kIncomplete: return "incomplete";
+    case TransportStatus::kOk:
+      return "ok";
+    case TransportStatus::kTimeout:
+      return "timeout";
+    case TransportStatus::kDisconnected:
+      return "disconnected";
+    case TransportStatus::kConnectionRefused:
+      return "connection refused";
+    case TransportStatus::kConnectionRejected:
+      return "ISO connection rejected (rack/slot/TSAP)";
+    case TransportStatus::kProtocolError:
+      return "protocol error";
+    case TransportStatus::kPeerError:
+      return "peer error (S7 error class/code)";
+    case TransportStatus::kNoSuchObject:
+      return "object does not exist";
+    case TransportStatus::kAddressError:
+      return "address out of range";
+    case TransportStatus::kAccessDenied:
+      return "access denied";
+    case TransportStatus::kTypeNotSupported:
+      return "transport size not supported";
+    case TransportStatus::kDataTypeMismatch:
+      return "data type inconsistent";
+    case TransportStatus::kHardwareFault:
+      return "hardware fault";
+    case TransportStatus::kItemError:
+      return "item error";
+    case TransportStatus::kInvalidArgument:
+      return "invalid argument";
+    case TransportStatus::kBadBlock:
+      return "bad data block";
+    case TransportStatus::kIncomplete:
+      return "incomplete";
   }
   return "unknown";
 }
 
 constexpr std::string_view to_string(CodecStatus s) noexcept {
   switch (s) {
-    case CodecStatus::kOk: return "ok";
-    case CodecStatus::kBadLayoutVersion: return "bad layout version";
-    case CodecStatus::kNonFinite: return "non-finite value";
-    case CodecStatus::kOutOfRange: return "value out of range";
-    case CodecStatus::kBadMode: return "bad mode";
-    case CodecStatus::kBadLegMask: return "bad leg mask";
+    case CodecStatus::kOk:
+      return "ok";
+    case CodecStatus::kBadLayoutVersion:
+      return "bad layout version";
+    case CodecStatus::kNonFinite:
+      return "non-finite value";
+    case CodecStatus::kOutOfRange:
+      return "value out of range";
+    case CodecStatus::kBadMode:
+      return "bad mode";
+    case CodecStatus::kBadLegMask:
+      return "bad leg mask";
   }
   return "unknown";
 }
