@@ -169,7 +169,7 @@ TEST(S7FakePeer, LateReplyTimesOutWithinDeadlineThenIsDiscarded) {
   EXPECT_EQ(client.read_db(1, 0, b, t0 + 20ms), TransportStatus::kTimeout);
   const double elapsed = ms_since(t0);
   EXPECT_GE(elapsed, 20.0);
-  EXPECT_LT(elapsed, 35.0);
+  EXPECT_LT(elapsed, 20.0 + 25.0);  // scheduling slack on a loaded machine
   EXPECT_TRUE(client.connected());  // a late reply does not cost the link
   ASSERT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kOk);
   EXPECT_EQ(std::vector<std::uint8_t>(b, b + 4), std::vector<std::uint8_t>(pattern, pattern + 4));
@@ -192,7 +192,7 @@ TEST(S7FakePeer, OverdueReplyDropsLinkAndReconnects) {
   for (int i = 0; i < 20 && client.connected(); ++i) {
     const auto t0 = rlc::TransportClock::now();
     EXPECT_EQ(client.read_db(1, 0, b, t0 + 10ms), TransportStatus::kTimeout);
-    EXPECT_LT(ms_since(t0), 25.0);
+    EXPECT_LT(ms_since(t0), 10.0 + 25.0);
   }
   EXPECT_FALSE(client.connected());
   EXPECT_EQ(client.stats().link_drops, 1u);

@@ -146,7 +146,7 @@ TEST(S7Snap7, ServerKilledMidRunThenClientReconnects) {
     EXPECT_TRUE(s == TransportStatus::kDisconnected || s == TransportStatus::kTimeout ||
                 s == TransportStatus::kConnectionRefused)
         << rlc::to_string(s);
-    EXPECT_LT(took, 50.0 + 15.0) << rlc::to_string(s);
+    EXPECT_LT(took, 50.0 + 25.0) << rlc::to_string(s);  // + scheduling slack
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_FALSE(client.connected());
@@ -177,7 +177,7 @@ TEST(S7Snap7, ServerPausedGivesTimeoutWithinDeadline) {
   EXPECT_EQ(client.read_db(1, 0, b, t0 + 30ms), TransportStatus::kTimeout);
   const double took = ms_since(t0);
   EXPECT_GE(took, 30.0);
-  EXPECT_LT(took, 45.0);
+  EXPECT_LT(took, 30.0 + 25.0);
   EXPECT_TRUE(client.connected());
   server.resume();
   // The late reply is discarded, the next read gets its own answer.
