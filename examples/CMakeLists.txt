@@ -1,4 +1,6 @@
 # Examples: the library's front door. Each is one short file.
+find_package(nlohmann_json 3 REQUIRED)
+
 # rlc_add_example(<name> SOURCES a.cpp ... [LIBS lib ...])
 function(rlc_add_example name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -6,6 +8,5 @@ function(rlc_add_example name)
   target_link_libraries(${name} PRIVATE rlc::rlc rlc_project_options ${ARG_LIBS})
 endfunction()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gait_trajectory.cpp)
-  rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp)
-endif()
+rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp)
+rlc_add_example(paper_reproduction SOURCES paper_reproduction.cpp LIBS nlohmann_json::nlohmann_json)

@@ -4,4 +4,8 @@
 #pragma once
 
 #include "rlc/basis/basis.hpp"
+#include "rlc/control/control.hpp"
+#include "rlc/learning/learning.hpp"
+#include "rlc/model/model.hpp"
+#include "rlc/sim/sim.hpp"
 #include "rlc/trajectory/trajectory.hpp"

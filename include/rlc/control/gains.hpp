@@ -22,7 +22,7 @@ namespace detail {
 template <typename Scalar, int Dof, typename Check>
 void require_each_joint(const std::string& field, const Eigen::Matrix<Scalar, Dof, 1>& v,
                         Check check) {
-  for (int i = 0; i < Dof; ++i) check(field + "[" + std::to_string(i) + "]", v[i]);
+  for (int i = 0; i < Dof; ++i) check(detail::indexed(field, i), v[i]);
 }
 }  // namespace detail
 
@@ -67,13 +67,13 @@ struct RlcGains {
       detail::throw_config_error("rlc.theta_per_function.size", theta_per_function.size(),
                                  "must be 0 or basis_size = " + std::to_string(basis_size));
     for (std::size_t j = 0; j < theta_per_function.size(); ++j)
-      require_non_negative("rlc.theta_per_function[" + std::to_string(j) + "]",
+      require_non_negative(detail::indexed("rlc.theta_per_function", j),
                            theta_per_function[j]);
     require_each_joint("rlc.k_max_nm", k_max_nm,
                        [](const std::string& f, Scalar x) { detail::require_bound(f, x); });
     require_non_negative("rlc.psi", psi);
     for (int k = 0; k < 4; ++k) {
-      const std::string idx = "[" + std::to_string(k) + "]";
+      const std::string idx = detail::indexed("", k);
       detail::require_non_negative_bound("rlc.l_max" + idx, l_max[k]);
       require_non_negative("rlc.l_initial" + idx, l_initial[k]);
       if (l_initial[k] > l_max[k])

@@ -31,6 +31,12 @@ template <typename T>
   throw ConfigError(os.str());
 }
 
+/// "name[i]". (Built by append: GCC 12 -O2 warns falsely, -Wrestrict, on
+/// "literal" + std::to_string(i).)
+inline std::string indexed(std::string_view name, long long i) {
+  return std::string(name).append("[").append(std::to_string(i)).append("]");
+}
+
 }  // namespace detail
 
 /// Throws unless `value` is finite.

@@ -46,7 +46,7 @@ struct ImpedanceBoundConfig {
   void validate() const {
     require_non_negative("impedance.psi", psi);
     for (int k = 0; k < 4; ++k) {
-      const std::string idx = "[" + std::to_string(k) + "]";
+      const std::string idx = detail::indexed("", k);
       detail::require_non_negative_bound("impedance.l_max" + idx, l_max[k]);
       require_non_negative("impedance.l_initial" + idx, l_initial[k]);
       if (l_initial[k] > l_max[k])

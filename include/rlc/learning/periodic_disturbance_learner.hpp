@@ -52,10 +52,10 @@ struct DisturbanceLearnerConfig {
       detail::throw_config_error("learner.gain_per_function.size", gain_per_function.size(),
                                  "must be 0 or the basis size " + std::to_string(basis_size));
     for (std::size_t j = 0; j < gain_per_function.size(); ++j)
-      require_non_negative("learner.gain_per_function[" + std::to_string(j) + "]",
+      require_non_negative(detail::indexed("learner.gain_per_function", j),
                            gain_per_function[j]);
     for (int i = 0; i < Dof; ++i)
-      detail::require_bound("learner.k_max_nm[" + std::to_string(i) + "]", k_max_nm[i]);
+      detail::require_bound(detail::indexed("learner.k_max_nm", i), k_max_nm[i]);
   }
 };
 
@@ -161,7 +161,7 @@ class PeriodicDisturbanceLearner {
   /// New bound (configuration time; throws ConfigError). Re-projects k̂.
   void set_bound(const Vector& k_max_nm) {
     for (int i = 0; i < Dof; ++i)
-      detail::require_bound("learner.k_max_nm[" + std::to_string(i) + "]", k_max_nm[i]);
+      detail::require_bound(detail::indexed("learner.k_max_nm", i), k_max_nm[i]);
     k_max_ = k_max_nm;
     for (Eigen::Index j = 0; j < k_.cols(); ++j)
       for (int i = 0; i < Dof; ++i) k_(i, j) = detail::clamp(k_(i, j), -k_max_[i], k_max_[i]);

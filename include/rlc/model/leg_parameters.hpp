@@ -70,7 +70,7 @@ struct EndOfRangeParameters {
     require_each("end_of_range.upper_rate_per_rad", upper_rate_per_rad, pos);
     for (int i = 0; i < 2; ++i)
       if (!(upper_angle_rad[i] > lower_angle_rad[i]))
-        detail::throw_config_error("end_of_range.upper_angle_rad[" + std::to_string(i) + "]",
+        detail::throw_config_error(detail::indexed("end_of_range.upper_angle_rad", i),
                                    upper_angle_rad[i], "must be > lower_angle_rad");
   }
 };

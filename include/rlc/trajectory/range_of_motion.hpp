@@ -53,7 +53,7 @@ RangeCheck<Scalar> check_range_of_motion(const JointTrajectory<Scalar, Dof, Orde
   if (samples < 2) detail::throw_config_error("range_of_motion.samples", samples, "must be >= 2");
   for (int i = 0; i < Dof; ++i)
     if (!(limits.lower_rad[i] < limits.upper_rad[i]))
-      detail::throw_config_error("range_of_motion.lower_rad[" + std::to_string(i) + "]",
+      detail::throw_config_error(detail::indexed("range_of_motion.lower_rad", i),
                                  limits.lower_rad[i], "must be below the upper limit");
   RangeCheck<Scalar> out;
   out.min_margin_rad = Eigen::NumTraits<Scalar>::highest();
