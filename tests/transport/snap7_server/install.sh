@@ -23,6 +23,9 @@ done
 export npm_config_build_from_source=true
 if [ -f /usr/include/node/node.h ]; then
   export npm_config_nodedir=/usr
+else
+  echo "install.sh: no Node headers in /usr/include/node; node-gyp will try to download them" \
+       "(on Debian's own nodejs: apt-get install libnode-dev)" >&2
 fi
 npm install --no-audit --no-fund --no-package-lock
 
