@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct FakePeerOptions {
       -1};  ///< send a COTP DR instead of reply number N (over all connections)
   std::uint16_t db_number{1};
   std::size_t db_size{2048};
+  std::uint64_t mutate_seed{0};  ///< non-zero: corrupt Read/Write replies (see set_mutating)
 };
 
 /// One Read/Write Var job as the peer saw it.
@@ -49,7 +51,8 @@ struct FakePeerJob {
 
 class FakeS7Peer {
  public:
-  explicit FakeS7Peer(FakePeerOptions o) : opt_(o), db_(o.db_size, 0) {
+  explicit FakeS7Peer(FakePeerOptions o)
+      : opt_(o), db_(o.db_size, 0), rng_(o.mutate_seed), mutating_(o.mutate_seed != 0) {
     listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     const int one = 1;
     ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -75,6 +78,8 @@ class FakeS7Peer {
     return jobs_;
   }
   int connections() const { return connections_; }
+  /// With options.mutate_seed set: corrupt (true) or send intact (false) replies.
+  void set_mutating(bool on) { mutating_ = on; }
 
  private:
   using Bytes = std::vector<std::uint8_t>;
@@ -121,8 +126,30 @@ class FakeS7Peer {
       std::this_thread::sleep_for(std::chrono::microseconds(300));
     }
   }
+  /// Bit flips, truncation, trailing garbage or pure garbage.
+  void corrupt(Bytes& b) {
+    switch (rng_() % 5) {
+      case 0:
+        for (int k = 0; k < 1 + static_cast<int>(rng_() % 4); ++k)
+          b[rng_() % b.size()] ^= static_cast<std::uint8_t>(1u << (rng_() % 8));
+        break;
+      case 1:
+        b.resize(rng_() % b.size());
+        break;
+      case 2:
+        for (int k = 0; k < 1 + static_cast<int>(rng_() % 40); ++k)
+          b.push_back(static_cast<std::uint8_t>(rng_()));
+        break;
+      case 3:
+        b[rng_() % 4] = static_cast<std::uint8_t>(rng_());  // TPKT header lies
+        break;
+      default:
+        for (auto& x : b) x = static_cast<std::uint8_t>(rng_());
+        break;
+    }
+  }
   /// Sends an S7 PDU as `parts` DT TPDUs (EOT on the last one only).
-  void send_pdu(int fd, const Bytes& pdu, int parts) {
+  void send_pdu(int fd, const Bytes& pdu, int parts, bool may_corrupt = false) {
     Bytes out;
     const std::size_t step =
         (pdu.size() + static_cast<std::size_t>(parts) - 1) / static_cast<std::size_t>(parts);
@@ -140,6 +167,7 @@ class FakeS7Peer {
       put16(f, 2, f.size());
       out.insert(out.end(), f.begin(), f.end());
     }
+    if (may_corrupt && mutating_ && !out.empty()) corrupt(out);
     send_bytes(fd, out);
   }
   Bytes ack_data(std::uint16_t ref, const Bytes& params, const Bytes& data, std::uint8_t ec = 0,
@@ -212,12 +240,12 @@ class FakeS7Peer {
           data.insert(data.end(), db_.begin() + j.start, db_.begin() + j.start + j.count);
         }
         send_pdu(fd, ack_data(rref, {0x04, 0x01}, data, opt_.error_class, opt_.error_code),
-                 opt_.fragments);
+                 opt_.fragments, true);
       } else {
         if (rc == 0xFF)
           std::copy(pdu.begin() + 28, pdu.begin() + 28 + j.count, db_.begin() + j.start);
         send_pdu(fd, ack_data(rref, {0x05, 0x01}, {rc}, opt_.error_class, opt_.error_code),
-                 opt_.fragments);
+                 opt_.fragments, true);
       }
     }
   }
@@ -238,6 +266,8 @@ class FakeS7Peer {
 
   FakePeerOptions opt_;
   Bytes db_;
+  std::mt19937_64 rng_;
+  std::atomic<bool> mutating_{false};
   int listen_fd_{-1};
   std::uint16_t port_{0};
   std::atomic<bool> stop_{false};

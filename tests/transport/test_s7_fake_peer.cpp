@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
 #include <numeric>
 #include <vector>
 
@@ -269,6 +270,39 @@ TEST(S7FakePeer, BlockExchangeDoesNotAllocate) {
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(ok, 100);
   EXPECT_EQ(got.cycle_counter, 5);
+}
+
+// The client's stateful receive path (partial frames across calls, stale
+// replies, link drops, reconnects) against corrupted replies on a real socket.
+TEST(S7FakePeer, SurvivesCorruptedRepliesAndRecovers) {
+  FakePeerOptions o;
+  o.mutate_seed = 0xC0FFEE;
+  FakeS7Peer peer(o);
+  auto cfg = config_for(peer);
+  cfg.stale_reply_timeout = 15ms;
+  cfg.reconnect_interval = 0ms;
+  rlc::S7Client client(cfg);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::vector<std::uint8_t> b(64);
+  std::map<TransportStatus, int> seen;
+  for (int i = 0; i < 300; ++i) {
+    const auto t0 = rlc::TransportClock::now();
+    const auto s = (i % 3 == 0) ? client.write_db(1, 8, std::span<const std::uint8_t>(b), t0 + 5ms)
+                                : client.read_db(1, 8, b, t0 + 5ms);
+    ++seen[s];
+    ASSERT_LE(static_cast<int>(s), static_cast<int>(TransportStatus::kIncomplete));
+    EXPECT_LT(ms_since(t0), 5.0 + 25.0);
+  }
+  EXPECT_GT(seen[TransportStatus::kProtocolError] + seen[TransportStatus::kTimeout], 50);
+  // Intact replies again: the client finds its way back on its own.
+  peer.set_mutating(false);
+  const std::vector<std::uint8_t> pattern(64, 0x3C);
+  TransportStatus s = TransportStatus::kDisconnected;
+  for (int i = 0; i < 100 && s != TransportStatus::kOk; ++i)
+    s = client.write_db(1, 8, pattern, in(50ms));
+  ASSERT_EQ(s, TransportStatus::kOk);
+  ASSERT_EQ(client.read_db(1, 8, b, in(500ms)), TransportStatus::kOk);
+  EXPECT_EQ(b, pattern);
 }
 
 TEST(S7ClientConfig, RejectsBadValues) {
