@@ -67,8 +67,7 @@ struct RlcGains {
       detail::throw_config_error("rlc.theta_per_function.size", theta_per_function.size(),
                                  "must be 0 or basis_size = " + std::to_string(basis_size));
     for (std::size_t j = 0; j < theta_per_function.size(); ++j)
-      require_non_negative(detail::indexed("rlc.theta_per_function", j),
-                           theta_per_function[j]);
+      require_non_negative(detail::indexed("rlc.theta_per_function", j), theta_per_function[j]);
     require_each_joint("rlc.k_max_nm", k_max_nm,
                        [](const std::string& f, Scalar x) { detail::require_bound(f, x); });
     require_non_negative("rlc.psi", psi);

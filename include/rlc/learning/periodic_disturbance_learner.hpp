@@ -52,8 +52,7 @@ struct DisturbanceLearnerConfig {
       detail::throw_config_error("learner.gain_per_function.size", gain_per_function.size(),
                                  "must be 0 or the basis size " + std::to_string(basis_size));
     for (std::size_t j = 0; j < gain_per_function.size(); ++j)
-      require_non_negative(detail::indexed("learner.gain_per_function", j),
-                           gain_per_function[j]);
+      require_non_negative(detail::indexed("learner.gain_per_function", j), gain_per_function[j]);
     for (int i = 0; i < Dof; ++i)
       detail::require_bound(detail::indexed("learner.k_max_nm", i), k_max_nm[i]);
   }
@@ -69,7 +68,9 @@ struct DisturbanceProfile {
 };
 
 /// `Basis`: PeriodicHatBasis<Scalar, N or Eigen::Dynamic>. k̂ is fixed-size when
-/// N is known at compile time, else allocated once at construction.
+/// N is known at compile time (held inline: keep Dof·N·sizeof(Scalar) under
+/// Eigen's 128 kB stack limit, else use Eigen::Dynamic), else allocated once at
+/// construction.
 template <typename Scalar, int Dof, typename Basis>
 class PeriodicDisturbanceLearner {
  public:
