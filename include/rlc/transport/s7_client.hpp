@@ -35,6 +35,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <ctime>
 #include <span>
 #include <string>
 #include <vector>
