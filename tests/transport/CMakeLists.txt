@@ -1,6 +1,6 @@
 # Transport tests.
 #   test_transport       codec, S7 frame parsers, client against a scripted peer  (label transport)
-#   test_transport_fuzz  >= 1e6 random/mutated reply frames into the parsers        (labels transport fuzz)
+#   test_transport_fuzz  >= 1e6 random/mutated reply frames into the parsers        (label transport)
 #   test_transport_s7    client against a real Snap7 server on loopback             (label s7)
 #                        needs tests/transport/snap7_server/install.sh to have run.
 rlc_add_test(test_transport
@@ -8,7 +8,7 @@ rlc_add_test(test_transport
   LABELS transport)
 target_compile_definitions(test_transport PRIVATE RLC_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
-rlc_add_test(test_transport_fuzz SOURCES test_s7_fuzz.cpp LABELS transport fuzz)
+rlc_add_test(test_transport_fuzz SOURCES test_s7_fuzz.cpp LABELS transport)
 # Keep the million-frame loop well under a minute in Debug + ASan builds.
 target_compile_options(test_transport_fuzz PRIVATE -O1)
 
