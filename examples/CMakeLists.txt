@@ -6,7 +6,10 @@ function(rlc_add_example name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE rlc::rlc rlc_project_options ${ARG_LIBS})
+  # Examples are simulations people run: optimised even in a Debug tree.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Debug>:-O2>)
 endfunction()
 
 rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp)
 rlc_add_example(paper_reproduction SOURCES paper_reproduction.cpp LIBS nlohmann_json::nlohmann_json)
+rlc_add_example(patient_sweep SOURCES patient_sweep.cpp LIBS nlohmann_json::nlohmann_json)

@@ -8,17 +8,18 @@ target_link_libraries(rlc_test_support PUBLIC rlc::rlc rlc_project_options GTest
 
 include(GoogleTest)
 
-# rlc_add_test(<name> SOURCES a.cpp ... [LABELS l ...] [LIBS lib ...])
+# rlc_add_test(<name> SOURCES a.cpp ... [LABELS l ...] [LIBS lib ...] [PROPERTIES p v ...])
 # One executable per component; every TEST() in it becomes one ctest test.
 function(rlc_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE rlc_test_support GTest::gtest_main ${ARG_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${ARG_LABELS}" ${ARG_PROPERTIES})
 endfunction()
 
 # One folder per component, each with its own CMakeLists.txt.
-foreach(component trajectory basis learning control model sim cable transport safety scenario mujoco)
+foreach(component trajectory basis learning control model sim cable transport safety scenario mujoco examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -40,7 +40,7 @@ set title "Position RMS error per gait cycle"
 set xlabel "gait cycle"
 set ylabel "RMS error [deg]"
 set logscale y
-set key top right
+set key bottom left box opaque
 plot dir.'/cycles.csv' using 1:2 with linespoints dt 2 lc rgb "blue" title 'PD hip', \
      '' using 1:3 with linespoints dt 2 lc rgb "cyan" title 'PD knee', \
      '' using 1:4 with linespoints lw 1.5 lc rgb "red" title 'RLC hip', \

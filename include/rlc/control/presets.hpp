@@ -36,18 +36,22 @@ RlcGains<Scalar, Dof> paper_table2() {
   return g;
 }
 
-/// Tuned default for the 2-DOF leg [hip, knee] — FIRST VALUES, to be tuned on
-/// the leg plant (sim component). Paper feedback gains; finer basis (N = 40)
-/// for the stance-step disturbance; faster learning (Θ = 20) with bounds
-/// (k̂: 20 / 15 N·m, L̂, torque 60 / 40 N·m); boundary layer ε = 0.05 rad/s
-/// instead of sgn; tighter fault limits.
+/// Tuned default for the 2-DOF leg [hip, knee], the preset of the paper
+/// reproduction and the patient sweep. Paper feedback gains (so the matched PD
+/// baseline is the paper's); a finer basis (N = 100: a node every 30 ms of a
+/// 3 s gait, so the stance-step edges are resolved) and faster learning
+/// (Θ = 40), which brings the default patient below 0.01° RMS within 10
+/// cycles; coefficient bounds 50 / 30 N·m (above the ~30 / 13 N·m the heaviest
+/// patient of Table 1 needs, below the torque limits 60 / 40 N·m); boundary
+/// layer ε = 0.05 rad/s instead of sgn (no chattering into the ropes); a
+/// slowly adapting, bounded L̂; tighter fault limits.
 template <typename Scalar>
 RlcGains<Scalar, 2> tuned_default() {
   using G = RlcGains<Scalar, 2>;
   G g = paper_table2<Scalar, 2>();
-  g.basis_size = 40;
-  g.theta = Scalar(20);
-  g.k_max_nm << Scalar(20), Scalar(15);
+  g.basis_size = 100;
+  g.theta = Scalar(40);
+  g.k_max_nm << Scalar(50), Scalar(30);
   g.psi = Scalar(1e-3);
   g.l_max << Scalar(2), Scalar(2), Scalar(1), Scalar(0.5);
   g.robust = RobustTerm::kBoundaryLayer;
