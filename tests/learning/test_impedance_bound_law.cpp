@@ -33,25 +33,30 @@ TYPED_TEST(ImpedanceTyped, RegressorIsEq11) {
 }
 
 // Constant a = ‖e_s‖Φ and constant h: L(t) = a/h + (L0 − a/h) e^{−ψ h t}.
+// ψ h dt = 4e-4 and 4e-8: both the expm1 and the series branch of the step.
 TYPED_TEST(ImpedanceTyped, ConstantInputsMatchTheClosedForm) {
   using S = TypeParam;
-  const double psi = 0.8, h = 0.5, es = 0.7, dt = 1e-3;
-  const double phi[4] = {1, 2, 0.5, 3}, l0[4] = {0.1, 0, 2, 1};
-  rlc::ImpedanceBoundConfig<S> cfg;
-  cfg.psi = S(psi);
-  cfg.l_initial << S(l0[0]), S(l0[1]), S(l0[2]), S(l0[3]);
-  rlc::ImpedanceBoundLaw<S, rlc::ConstantSchedule<S>> law(cfg, rlc::ConstantSchedule<S>{S(h)});
-  const V4<S> phi_v{S(phi[0]), S(phi[1]), S(phi[2]), S(phi[3])};
-  const double tol = std::is_same_v<S, float> ? 2e-4 : 1e-11;
-  for (int k = 1; k <= 5000; ++k) {
-    ASSERT_EQ(law.update(S(es), phi_v, S((k - 1) * dt), S(dt)), rlc::LearnerStatus::kOk);
-    if (k % 500 == 0) {
-      const double t = k * dt;
-      for (int c = 0; c < 4; ++c) {
-        const double a = es * phi[c];
-        const double exact = a / h + (l0[c] - a / h) * std::exp(-psi * h * t);
-        EXPECT_NEAR(double(law.estimate()[c]), exact, tol * (1 + std::abs(exact)))
-            << "t = " << t << ", component " << c;
+  for (const double psi : {0.8, 8e-5}) {
+    const double h = 0.5, es = 0.7, dt = 1e-3;
+    const double phi[4] = {1, 2, 0.5, 3}, l0[4] = {0.1, 0, 2, 1};
+    rlc::ImpedanceBoundConfig<S> cfg;
+    cfg.psi = S(psi);
+    cfg.l_initial << S(l0[0]), S(l0[1]), S(l0[2]), S(l0[3]);
+    rlc::ImpedanceBoundLaw<S, rlc::ConstantSchedule<S>> law(cfg, rlc::ConstantSchedule<S>{S(h)});
+    const V4<S> phi_v{S(phi[0]), S(phi[1]), S(phi[2]), S(phi[3])};
+    const double tol = std::is_same_v<S, float> ? 2e-4 : 1e-11;
+    for (int k = 1; k <= 5000; ++k) {
+      ASSERT_EQ(law.update(S(es), phi_v, S((k - 1) * dt), S(dt)), rlc::LearnerStatus::kOk);
+      if (k % 500 == 0) {
+        const double t = k * dt;
+        for (int c = 0; c < 4; ++c) {
+          const double a = es * phi[c];
+          // −expm1 keeps the small-ψ oracle accurate: (a/h)(1 − e^{−ψht}) + L0 e^{−ψht}.
+          const double decay = std::exp(-psi * h * t);
+          const double exact = l0[c] * decay - (a / h) * std::expm1(-psi * h * t);
+          EXPECT_NEAR(double(law.estimate()[c]), exact, tol * (1 + std::abs(exact)))
+              << "psi = " << psi << ", t = " << t << ", component " << c;
+        }
       }
     }
   }

@@ -6,7 +6,8 @@
 // Step scheme: with ‖e_s‖, Φ held over [t, t+dt] and h taken at the midpoint
 // h_m = h(t + dt/2), the linear ODE is solved exactly:
 //   x = ψ h_m dt,  L̂(t+dt) = L̂ e^{−x} + ψ dt ‖e_s‖Φ · (1 − e^{−x})/x
-// ((1 − e^{−x})/x → 1 as h → 0, computed with expm1; no division by h).
+// ((1 − e^{−x})/x → 1 as h → 0, computed with expm1, or by its Taylor series
+// when x³/24 < ε — the paper's ψ = 2e-7 gives x ~ 1e-10; no division by h).
 // Exact for constant h; for the paper's h(t) it is second order in dt (the
 // midpoint rule for ∫h). Then L̂ is clamped to [0, L̄].
 #pragma once
@@ -86,8 +87,15 @@ class ImpedanceBoundLaw {
     const Scalar h = schedule_(t_s + Scalar(0.5) * dt_s);
     if (!(std::isfinite(h) && h >= Scalar(0))) return LearnerStatus::kInvalidInput;
     const Scalar x = config_.psi * h * dt_s;
-    const Scalar em = std::expm1(-x);                         // e^{−x} − 1
-    const Scalar phi1 = x > Scalar(0) ? -em / x : Scalar(1);  // (1 − e^{−x})/x
+    Scalar em;           // e^{−x} − 1
+    Scalar phi1;         // (1 − e^{−x})/x
+    if (x < small_x_) {  // series, truncation error < ε relative
+      phi1 = Scalar(1) - x * (Scalar(0.5) - x * (Scalar(1) / Scalar(6)));
+      em = -x * phi1;
+    } else {
+      em = std::expm1(-x);
+      phi1 = -em / x;
+    }
     const Scalar drive = config_.psi * dt_s * e_s_norm * phi1;
     Vector4 next = l_ + em * l_ + drive * phi;
     for (int k = 0; k < 4; ++k) next[k] = detail::clamp(next[k], Scalar(0), config_.l_max[k]);
@@ -115,6 +123,8 @@ class ImpedanceBoundLaw {
   Config config_;
   Schedule schedule_;
   Vector4 l_;
+  // Below this x the 3-term series of (1 − e^{−x})/x is exact to rounding.
+  Scalar small_x_{std::cbrt(Scalar(24) * std::numeric_limits<Scalar>::epsilon())};
   bool frozen_{false};
 };
 
