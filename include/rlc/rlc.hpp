@@ -9,3 +9,4 @@
 #include "rlc/model/model.hpp"
 #include "rlc/sim/sim.hpp"
 #include "rlc/trajectory/trajectory.hpp"
+#include "rlc/transport/transport.hpp"
