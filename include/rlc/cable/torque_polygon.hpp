@@ -1,0 +1,254 @@
+// Geometry of the set of joint torques that bounded tensions can produce.
+//
+// With T = T_m + δ, |δ_i| ≤ h_i = (T_max,i − T_min,i)/2, the achievable torques
+// form the zonotope  P = A′T_m + Σ_i [−h_i, h_i] a_i  (a_i = column i of A′), a
+// convex polygon with edges parallel to the a_i. Its support function is
+// h_P(n) = nᵀA′T_m + Σ_i h_i |a_iᵀn|, so feasibility is an exact test on the
+// edge normals, and the torque closest to an infeasible τ lies on an edge.
+// Used by the bounded solver's fallback and by the feasibility check.
+// Everything here is noexcept and allocation-free.
+#pragma once
+
+#include "rlc/cable/tension_result.hpp"
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+namespace rlc {
+namespace detail {
+
+template <typename Scalar>
+Scalar cross2(const Eigen::Matrix<Scalar, 2, 1>& a, const Eigen::Matrix<Scalar, 2, 1>& b) noexcept {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+/// Row-pivoted Gram–Schmidt (LQ) of a 2×R matrix: A(perm,:) = L Qᵀ with L
+/// lower triangular and orthonormal Q (R×2). Accurate to eps·cond(A).
+template <typename Scalar, int Ropes>
+struct RowLq {
+  int rank{0};
+  bool swapped{false};  ///< rows exchanged (row 1 of A has the larger norm)
+  Scalar l11{0}, l21{0}, l22{0};
+  Eigen::Matrix<Scalar, Ropes, 1> q1, q2;
+
+  RowLq(const Eigen::Matrix<Scalar, 2, Ropes>& a, Scalar rank_tolerance) noexcept {
+    Eigen::Matrix<Scalar, Ropes, 1> r1 = a.row(0).transpose(), r2 = a.row(1).transpose();
+    if (r2.squaredNorm() > r1.squaredNorm()) {
+      swapped = true;
+      r1.swap(r2);
+    }
+    l11 = r1.norm();
+    q1.setZero();
+    q2.setZero();
+    if (!(l11 > Scalar(0))) return;  // A′ = 0
+    q1 = r1 / l11;
+    l21 = q1.dot(r2);
+    Eigen::Matrix<Scalar, Ropes, 1> v = r2 - l21 * q1;
+    const Scalar again = q1.dot(v);  // re-orthogonalise once (twice is enough)
+    v -= again * q1;
+    l21 += again;
+    l22 = v.norm();
+    if (!(l22 > rank_tolerance * l11)) {
+      rank = 1;
+      return;
+    }
+    rank = 2;
+    q2 = v / l22;
+  }
+};
+
+/// Bounded minimum-residual tensions: δ with |δ_i| ≤ h_i minimising
+/// ‖A′δ − r‖ and, among those, ‖δ‖. Exact: the closest point of the zonotope
+/// Σ[−h_i,h_i]a_i to r is found edge by edge (generators sorted by angle give the
+/// vertex chain); the ropes whose columns are parallel to that edge then share
+/// the edge coordinate with minimum norm (a 1-D clamp problem, solved exactly).
+/// Returns whether r lies strictly inside a full-rank zonotope (then the
+/// minimum residual is zero and the result is NOT the answer: use the
+/// equality-constrained solver).
+template <typename Scalar, int Ropes>
+bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
+                           const Eigen::Matrix<Scalar, Ropes, 1>& h,
+                           const Eigen::Matrix<Scalar, 2, 1>& r,
+                           Eigen::Matrix<Scalar, Ropes, 1>& delta) noexcept {
+  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
+  const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
+  delta.setZero();
+  Scalar max_norm = 0;
+  for (int i = 0; i < Ropes; ++i) max_norm = std::max(max_norm, a.col(i).norm());
+  if (!(max_norm > Scalar(0))) return false;  // A′ = 0: δ = 0
+
+  // Generators flipped into the half-plane of angles [0, π); sign_i records the flip.
+  Eigen::Matrix<Scalar, 2, Ropes> g;
+  Eigen::Matrix<Scalar, Ropes, 1> sign;
+  int order[Ropes];
+  int count = 0;
+  for (int i = 0; i < Ropes; ++i) {
+    Vec2 gi = a.col(i);
+    sign[i] = Scalar(1);
+    if (gi.y() < Scalar(0) || (gi.y() == Scalar(0) && gi.x() < Scalar(0))) {
+      gi = -gi;
+      sign[i] = Scalar(-1);
+    }
+    g.col(i) = gi;
+    if (gi.norm() > eps * max_norm) order[count++] = i;  // tiny columns: δ_i = 0
+  }
+  // Insertion sort by angle: i before j when cross(g_i, g_j) > 0.
+  for (int k = 1; k < count; ++k) {
+    const int key = order[k];
+    int m = k - 1;
+    while (m >= 0 && cross2<Scalar>(g.col(key), g.col(order[m])) > Scalar(0)) {
+      order[m + 1] = order[m];
+      --m;
+    }
+    order[m + 1] = key;
+  }
+
+  // Walk the 2·count edges (counter-clockwise): lower chain adds 2h g in angle
+  // order from −Σh g, the upper chain subtracts them from +Σh g.
+  Vec2 v = Vec2::Zero();
+  for (int k = 0; k < count; ++k) v -= h[order[k]] * g.col(order[k]);
+  Scalar best_d2 = std::numeric_limits<Scalar>::infinity();
+  int best_edge = 0;
+  Scalar best_t = 0;
+  bool inside = true;
+  for (int e = 0; e < 2 * count; ++e) {
+    const int i = order[e % count];
+    const Vec2 w = (e < count ? Scalar(2) : Scalar(-2)) * h[i] * g.col(i);
+    const Vec2 rv = r - v;
+    const Scalar ww = w.squaredNorm();
+    Scalar t = ww > Scalar(0) ? rv.dot(w) / ww : Scalar(0);
+    t = std::clamp(t, Scalar(0), Scalar(1));
+    const Scalar d2 = (rv - t * w).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best_edge = e;
+      best_t = t;
+    }
+    if (!(cross2<Scalar>(w, rv) > Scalar(0))) inside = false;
+    v += w;
+  }
+
+  // Coefficients ε (δ_i = sign_i ε_i) of the closest point on the best edge.
+  Eigen::Matrix<Scalar, Ropes, 1> coef = Eigen::Matrix<Scalar, Ropes, 1>::Zero();
+  const int k_edge = best_edge % count;
+  const bool lower = best_edge < count;
+  for (int k = 0; k < count; ++k) {
+    const int i = order[k];
+    if (k < k_edge)
+      coef[i] = lower ? h[i] : -h[i];
+    else if (k > k_edge)
+      coef[i] = lower ? -h[i] : h[i];
+    else
+      coef[i] = lower ? -h[i] + Scalar(2) * h[i] * best_t : h[i] - Scalar(2) * h[i] * best_t;
+  }
+
+  // Ropes parallel to the edge share its coordinate S with minimum norm:
+  // ε_i = clamp(μ s_i, ±h_i), Σ s_i ε_i = S.
+  const int ke = order[k_edge];
+  const Vec2 dir = g.col(ke) / g.col(ke).norm();
+  const Scalar par_tol = Scalar(1000) * eps;
+  int cls[Ropes];
+  Scalar s[Ropes], brk[Ropes];
+  int nc = 0;
+  Scalar total = 0;
+  for (int k = 0; k < count; ++k) {
+    const int i = order[k];
+    const Scalar gi_norm = g.col(i).norm();
+    if (std::abs(cross2<Scalar>(g.col(i), dir)) <= par_tol * gi_norm) {
+      cls[nc] = i;
+      s[nc] = g.col(i).dot(dir);
+      total += s[nc] * coef[i];
+      brk[nc] = h[i] / std::abs(s[nc]);
+      ++nc;
+    }
+  }
+  if (nc > 1) {
+    // f(μ) = Σ s_i clamp(μ s_i, ±h_i) is odd and non-decreasing; solve f(μ) = |S|.
+    int idx[Ropes];
+    for (int c = 0; c < nc; ++c) idx[c] = c;
+    std::sort(idx, idx + nc, [&](int x, int y) { return brk[x] < brk[y]; });
+    const Scalar target = std::abs(total);
+    Scalar slope = 0;
+    for (int c = 0; c < nc; ++c) slope += s[c] * s[c];
+    Scalar f = 0, mu = 0;
+    int free_left = nc;
+    bool found = false;
+    for (int c = 0; c < nc; ++c) {
+      const Scalar b = brk[idx[c]];
+      const Scalar f_at = f + slope * (b - mu);
+      if (f_at >= target) {
+        mu += (target - f) / slope;
+        found = true;
+        break;
+      }
+      f = f_at;
+      mu = b;
+      const Scalar sc = s[idx[c]];
+      slope = (--free_left == 0) ? Scalar(0) : slope - sc * sc;
+    }
+    if (!found) mu = brk[idx[nc - 1]];
+    if (total < Scalar(0)) mu = -mu;
+    for (int c = 0; c < nc; ++c) {
+      const int i = cls[c];
+      coef[i] = std::clamp(mu * s[c], -h[i], h[i]);
+    }
+  }
+  for (int i = 0; i < Ropes; ++i) delta[i] = sign[i] * coef[i];
+  // Only a full-rank polygon has an interior.
+  bool full_rank = false;
+  for (int k = 0; k < count && !full_rank; ++k)
+    if (std::abs(cross2<Scalar>(g.col(order[k]), dir)) > par_tol * g.col(order[k]).norm())
+      full_rank = true;
+  return inside && full_rank;
+}
+
+}  // namespace detail
+
+/// Signed torque margin (N·m) of τ for the tension bounds at this A′: for τ
+/// inside the achievable polygon, its exact distance to the polygon boundary
+/// (> 0); outside, minus the largest violation of an edge half-plane (< 0, and
+/// no larger in magnitude than the true distance). The bounded solver is exact
+/// (kOk/kAtBound) iff the margin is ≥ 0 (up to round-off). For rank-deficient
+/// A′ the polygon is a segment or a point and the margin is ≤ 0.
+template <typename Scalar, int Ropes>
+Scalar torque_margin_nm(const Eigen::Matrix<Scalar, 2, Ropes>& a,
+                        const TensionLimits<Scalar, Ropes>& limits,
+                        const std::type_identity_t<Eigen::Matrix<Scalar, 2, 1>>& tau_nm) noexcept {
+  using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
+  if (!a.allFinite() || !tau_nm.allFinite()) return -std::numeric_limits<Scalar>::infinity();
+  const Eigen::Matrix<Scalar, Ropes, 1> h = (limits.max_n - limits.min_n) / Scalar(2);
+  const Vec2 r = tau_nm - a * ((limits.min_n + limits.max_n) / Scalar(2));
+  Scalar max_norm = 0;
+  for (int i = 0; i < Ropes; ++i) max_norm = std::max(max_norm, a.col(i).norm());
+  if (!(max_norm > Scalar(0))) return -r.norm();
+  const Scalar par_tol = Scalar(1000) * Eigen::NumTraits<Scalar>::epsilon();
+  Scalar margin = std::numeric_limits<Scalar>::infinity();
+  Vec2 first_dir = Vec2::Zero();
+  bool parallel_only = true;
+  auto slack = [&](const Vec2& n) {  // unit n: h_P(n) − nᵀτ for both ±n
+    Scalar support = 0;
+    for (int j = 0; j < Ropes; ++j) support += h[j] * std::abs(a.col(j).dot(n));
+    return support - std::abs(n.dot(r));
+  };
+  for (int k = 0; k < Ropes; ++k) {
+    const Scalar nk = a.col(k).norm();
+    if (!(nk > Eigen::NumTraits<Scalar>::epsilon() * max_norm)) continue;
+    const Vec2 dir = a.col(k) / nk;
+    if (first_dir.isZero())
+      first_dir = dir;
+    else if (std::abs(detail::cross2<Scalar>(dir, first_dir)) > par_tol)
+      parallel_only = false;
+    margin = std::min(margin, slack(Vec2(-dir.y(), dir.x())));
+  }
+  if (parallel_only) {  // a segment: also its two ends, and no interior
+    margin = std::min(margin, slack(first_dir));
+    margin = std::min(margin, Scalar(0));
+  }
+  return margin;
+}
+
+}  // namespace rlc
