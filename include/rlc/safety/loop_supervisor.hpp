@@ -1,0 +1,197 @@
+// LoopSafetySupervisor: the SafetySupervisor behind ControlLoop's supervisor
+// hook (loop/supervisor_hook.hpp, LoopSupervisor concept).
+//
+// on_feedback (before the controller): every feedback check of
+// SafetySupervisor::check_feedback, with θ_d from the controller's own
+// trajectory at the period's phase and speed (so a soft-start wrapper's
+// blended reference is what the tracking error is measured against). The
+// loop's own verdict is folded in: kStale counts as no fresh feedback,
+// kLegInvalid and kPlcFault latch kPlcFault, a refused block (kBadBlock: NaN
+// on the wire) latches kCorruptFeedback. Periods without fresh feedback inside
+// the watchdog window are answered with kSafeOutput (the loop skips the
+// controller: nothing is learned from stale data) without latching; one more
+// latches kFeedbackTimeout / kFeedbackStale.
+//
+// on_command (after controller and solver): controller fault status, finite
+// torque, |τ| limit, tensions in [T_min, T_max], infeasible-τ window.
+//
+// On the first latched fault the controller's learning is frozen (k̂, L̂ keep
+// their values bit for bit) and every later period answers kSafeOutput — the
+// loop then writes every rope at T_min — until reset(). The decision's reason
+// is the FaultReason code. command_fault_bits stay 0 unless `signal_plc` is
+// set: non-zero bits make the real PLC HOLD rope lengths (docs/s7-data-
+// blocks.md) instead of applying the preload that is this project's safe
+// output; set it when the PLC's hold is preferred.
+//
+// ControlLoop does not pass the write status to the hook: call
+// on_write(report.write_status) after each step() for the command heartbeat
+// (a lost command also shows up one period later as a stale echo).
+#pragma once
+
+#include "rlc/loop/supervisor_hook.hpp"
+#include "rlc/safety/safety_supervisor.hpp"
+#include "rlc/safety/soft_start.hpp"
+#include "rlc/trajectory/joint_trajectory.hpp"
+#include "rlc/transport/data_blocks.hpp"
+
+#include <cstdint>
+#include <string>
+#include <type_traits>
+
+namespace rlc {
+
+namespace detail {
+
+template <typename T>
+struct is_joint_trajectory : std::false_type {};
+template <typename S, int D, int O>
+struct is_joint_trajectory<JointTrajectory<S, D, O>> : std::true_type {};
+
+/// Range-of-motion check of a controller's trajectory at configuration:
+/// JointTrajectory by check_range_of_motion; a SoftStartTrajectory by its gait
+/// and its resting posture (the blend is a convex combination per joint, so it
+/// stays within limits when both ends do); anything else by sampling.
+template <typename Supervisor, typename Trajectory>
+void check_trajectory_range(const Supervisor& sup, const Trajectory& t) {
+  if constexpr (is_joint_trajectory<Trajectory>::value) {
+    sup.check_trajectory(t);
+  } else if constexpr (requires {
+                         t.gait();
+                         t.rest_position_rad();
+                       }) {
+    check_trajectory_range(sup, t.gait());
+    sup.check_posture("soft_start.rest_position_rad", t.rest_position_rad());
+  } else {
+    using Scalar = typename Supervisor::Vector::Scalar;
+    const auto& c = sup.config();
+    constexpr int kSamples = 3600;
+    for (int k = 0; k < kSamples; ++k) {
+      const Scalar phase = Scalar(k) / Scalar(kSamples);
+      const auto q = t.at_phase(phase, Scalar(1)).position;
+      for (int i = 0; i < q.size(); ++i)
+        if (q[i] < c.position_limits.lower_rad[i] - c.trajectory_tolerance_rad ||
+            q[i] > c.position_limits.upper_rad[i] + c.trajectory_tolerance_rad)
+          throw_config_error(indexed("supervisor.trajectory.joint", i), q[i],
+                             "leaves the range of motion at phase " + std::to_string(phase));
+    }
+  }
+}
+
+constexpr std::uint32_t controller_fault_bits(FaultReason r) noexcept {
+  switch (r) {
+    case FaultReason::kNone:
+      return 0;
+    case FaultReason::kPositionLimit:
+      return controller_fault::kJointLimit;
+    case FaultReason::kTrackingError:
+      return controller_fault::kTrackingLimit;
+    case FaultReason::kFeedbackStale:
+    case FaultReason::kFeedbackTimeout:
+      return controller_fault::kFeedbackStale;
+    case FaultReason::kTensionInfeasible:
+      return controller_fault::kTensionInfeasible;
+    default:
+      return controller_fault::kGeneric;
+  }
+}
+
+}  // namespace detail
+
+template <typename Controller>
+class LoopSafetySupervisor {
+ public:
+  using Scalar = typename Controller::Vector::Scalar;
+  using Core = SafetySupervisor<Scalar, kJointsPerLeg, kRopesPerLeg>;
+  using Config = typename Core::Config;
+
+  /// Validates `config` and refuses (ConfigError) a controller trajectory
+  /// outside the range of motion. Keeps a pointer to `controller` (it must
+  /// outlive the supervisor and the loop that owns it).
+  LoopSafetySupervisor(Controller& controller, const Config& config, bool signal_plc = false)
+      : controller_(&controller), core_(config), signal_plc_(signal_plc) {
+    detail::check_trajectory_range(core_, controller.trajectory());
+  }
+
+  SupervisorDecision on_feedback(const FeedbackReview<Scalar>& r) noexcept {
+    controller_runs_ = false;
+    SupervisedFeedback<Scalar, kJointsPerLeg> fb;
+    fb.read_status = r.transport;
+    fb.stale = r.check == FeedbackCheck::kStale;
+    fb.position_rad = r.position_rad;
+    fb.velocity_rad_s = r.velocity_rad_s;
+    if (r.block) {
+      fb.sequence_echo = r.block->sequence_echo;
+      fb.plc_status_word = r.block->status_word;
+      fb.plc_fault_bits = r.block->fault_bits;
+    }
+    SafetyVerdict v;
+    if (r.transport == TransportStatus::kOk &&
+        (r.check == FeedbackCheck::kLegInvalid || r.check == FeedbackCheck::kPlcFault)) {
+      (void)core_.check_feedback(fb);  // counts the period (and may latch on the bits)
+      v = core_.trip(FaultReason::kPlcFault, static_cast<int>(r.check));
+    } else {
+      if (fb.position_rad.allFinite())
+        fb.desired_position_rad =
+            controller_->trajectory().at_phase(r.phase, r.speed_factor).position;
+      v = core_.check_feedback(fb);
+    }
+    controller_runs_ = v == SafetyVerdict::kProceed && r.check == FeedbackCheck::kOk;
+    return decide(v);
+  }
+
+  SupervisorDecision on_command(const CommandReview<Scalar>& c) noexcept {
+    core_.on_sequence_sent(c.sequence);
+    if (!controller_runs_ || core_.faulted())
+      return decide(core_.faulted() ? SafetyVerdict::kSafe : SafetyVerdict::kProceed);
+    SafetyVerdict v = SafetyVerdict::kProceed;
+    if (is_fault(c.control)) v = core_.trip(FaultReason::kControllerFault, int(c.control));
+    if (v == SafetyVerdict::kProceed) v = core_.check_torque(c.torque_nm);
+    if (v == SafetyVerdict::kProceed) v = core_.check_tensions(c.tension_n, c.tension);
+    return decide(v);
+  }
+
+  /// Command heartbeat: the write status of the step that just ended.
+  SafetyVerdict on_write(TransportStatus status) noexcept {
+    const SafetyVerdict v = core_.on_write(status);
+    if (v == SafetyVerdict::kSafe) freeze();
+    return v;
+  }
+
+  /// Operator stop: latches kExternalStop.
+  void trip() noexcept {
+    core_.trip(FaultReason::kExternalStop);
+    freeze();
+  }
+
+  bool faulted() const noexcept { return core_.faulted(); }
+  const FaultRecord<Scalar>& fault() const noexcept { return core_.fault(); }
+  Core& core() noexcept { return core_; }
+  const Core& core() const noexcept { return core_; }
+  /// Clears the latch (SafetySupervisor::reset). Learning stays frozen:
+  /// resume it explicitly (or through GaitTransition::sync after a soft start).
+  void reset() noexcept { core_.reset(); }
+
+ private:
+  SupervisorDecision decide(SafetyVerdict v) noexcept {
+    SupervisorDecision d;
+    if (v == SafetyVerdict::kProceed) return d;
+    d.verdict = SupervisorVerdict::kSafeOutput;
+    if (v == SafetyVerdict::kSafe) {
+      freeze();
+      d.reason = static_cast<std::uint16_t>(core_.fault().reason);
+      if (signal_plc_) d.command_fault_bits = detail::controller_fault_bits(core_.fault().reason);
+    }
+    return d;
+  }
+
+  void freeze() noexcept {
+    if constexpr (requires { controller_->freeze_learning(); }) controller_->freeze_learning();
+  }
+
+  Controller* controller_;
+  Core core_;
+  bool signal_plc_{false};
+  bool controller_runs_{false};
+};
+
+}  // namespace rlc

@@ -1,0 +1,106 @@
+// Limits and watchdog windows of the safety supervisor, validated at
+// configuration (ConfigError naming the field and its value).
+#pragma once
+
+#include "rlc/cable/tension_result.hpp"
+#include "rlc/core/math.hpp"
+#include "rlc/core/validation.hpp"
+#include "rlc/trajectory/range_of_motion.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <string>
+
+namespace rlc {
+
+/// Supervisor configuration for `Dof` joints and `Ropes` ropes (one leg: 2, 6).
+///
+/// Range of motion. `position_limits` are the anatomical (or tighter, per
+/// patient) limits. Two tolerances widen them, for two different purposes:
+///  - `trajectory_tolerance_rad` (default 0.1°) applies to the desired gait,
+///    checked once at configuration. The paper's gait touches −0.03° knee
+///    flexion (slight hyperextension) at φ ≈ 0.93; a 0.1° tolerance accepts
+///    that fitted-data artefact and nothing a clinician would call a
+///    hyperextension. A trajectory beyond it is refused (ConfigError).
+///  - `position_margin_rad` (default 2° per joint) applies to the MEASURED
+///    angles every period: tracking error and sensor noise (σ = 0.1° gives 5σ
+///    excursions of 0.5° over a long session) must not trip the limit while
+///    the reference itself sits on it. 2° of knee hyperextension is well inside
+///    the passive range of a healthy knee (~5°).
+template <typename Scalar, int Dof, int Ropes = 6>
+struct SupervisorConfig {
+  using Vector = Eigen::Matrix<Scalar, Dof, 1>;
+
+  Scalar period_s{Scalar(0.001)};  ///< control period (s), > 0 (for the jump check)
+  JointLimits<Scalar, Dof> position_limits{Vector::Constant(-kPi<Scalar>),
+                                           Vector::Constant(kPi<Scalar>)};  ///< rad
+  Vector position_margin_rad = Vector::Constant(deg_to_rad(Scalar(2)));     ///< ≥ 0
+  Scalar trajectory_tolerance_rad{deg_to_rad(Scalar(0.1))};                 ///< ≥ 0
+  Vector max_velocity_rad_s = Vector::Constant(Scalar(5));                  ///< > 0
+  /// |θ_k − θ_prev| ≤ max_velocity·Δt + max_position_jump_rad between fresh samples
+  /// Δt apart, else kSensorJump (a sensor spike). Above the noise (σ_Δθ ≈ 0.14°).
+  Scalar max_position_jump_rad{deg_to_rad(Scalar(3))};
+  Vector max_tracking_error_rad = Vector::Constant(deg_to_rad(Scalar(15)));  ///< > 0
+  Vector max_torque_nm = Vector::Constant(Scalar(100));                      ///< > 0
+  TensionLimits<Scalar, Ropes> tension{};  ///< [T_min, T_max] (N); T_min is the safe preload
+  /// Consecutive periods without fresh feedback (read failed, or the sequence
+  /// echo did not advance) that are bridged by holding the last command; one
+  /// more latches kFeedbackTimeout / kFeedbackStale. 0: fault at the first.
+  int max_stale_periods{2};
+  /// Consecutive failed command writes tolerated; one more: kCommandHeartbeat.
+  int max_write_failures{2};
+  /// Consecutive periods the tension solver may miss τ (kInfeasible,
+  /// kDegenerate, kIterationLimit; tensions still within bounds).
+  int max_infeasible_periods{20};
+  /// Latch kPlcFault on PLC fault bits, e-stop or watchdog in the feedback.
+  bool check_plc_status{true};
+
+  /// Throws ConfigError naming the field.
+  void validate() const {
+    require_positive("supervisor.period_s", period_s);
+    for (int i = 0; i < Dof; ++i) {
+      const auto f = [i](const char* name) { return detail::indexed(name, i); };
+      require_finite(f("supervisor.position_limits.lower_rad"), position_limits.lower_rad[i]);
+      require_finite(f("supervisor.position_limits.upper_rad"), position_limits.upper_rad[i]);
+      if (!(position_limits.lower_rad[i] < position_limits.upper_rad[i]))
+        detail::throw_config_error(f("supervisor.position_limits.lower_rad"),
+                                   position_limits.lower_rad[i], "must be below the upper limit");
+      require_non_negative(f("supervisor.position_margin_rad"), position_margin_rad[i]);
+      require_positive(f("supervisor.max_velocity_rad_s"), max_velocity_rad_s[i]);
+      require_positive(f("supervisor.max_tracking_error_rad"), max_tracking_error_rad[i]);
+      require_positive(f("supervisor.max_torque_nm"), max_torque_nm[i]);
+    }
+    require_non_negative("supervisor.trajectory_tolerance_rad", trajectory_tolerance_rad);
+    require_positive("supervisor.max_position_jump_rad", max_position_jump_rad);
+    tension.validate();
+    if (max_stale_periods < 0)
+      detail::throw_config_error("supervisor.max_stale_periods", max_stale_periods, "must be >= 0");
+    if (max_write_failures < 0)
+      detail::throw_config_error("supervisor.max_write_failures", max_write_failures,
+                                 "must be >= 0");
+    if (max_infeasible_periods < 0)
+      detail::throw_config_error("supervisor.max_infeasible_periods", max_infeasible_periods,
+                                 "must be >= 0");
+  }
+};
+
+namespace presets {
+
+/// Supervisor defaults for one leg [hip, knee] at 1 kHz: the human range of
+/// motion (hip −30°…120°, knee 0°…120°); velocity limits 4 / 6 rad/s (about 3×
+/// the paper gait's peaks of 1.2 / 2.1 rad/s); tracking error 15° (above the
+/// matched PD's 11° peak and the RLC's first-cycle 6°); torque 60 / 40 N·m
+/// (tuned_default's τ_max: the controller saturates first); ropes 10…400 N.
+template <typename Scalar>
+SupervisorConfig<Scalar, 2, 6> leg_supervisor() {
+  SupervisorConfig<Scalar, 2, 6> c;
+  c.position_limits = human_leg_limits<Scalar>();
+  c.max_velocity_rad_s << Scalar(4), Scalar(6);
+  c.max_torque_nm << Scalar(60), Scalar(40);
+  c.tension = TensionLimits<Scalar, 6>::common(Scalar(10), Scalar(400));
+  return c;
+}
+
+}  // namespace presets
+}  // namespace rlc
