@@ -1,0 +1,139 @@
+// Closed loop on the MuJoCo plant, the counterpart of rlc::simulate (sim/):
+// once per control period dt
+//   1. the controller sees the MuJoCo state θ, θ̇ and returns τ (eq. 19);
+//   2. the tension solver distributes τ on rlc's A′(θ) at that posture (eq. 22
+//      or the bounded solver of DESIGN.md §4);
+//   3. the tensions become the drives' controls (MuJoCo applies −ten_Jᵀ T along
+//      the tendons, re-evaluated at every RK4 stage: the tension, not the
+//      torque, is held over the period), and −E(θ) − V(θ̇) − D(φ) (eq. 3) is
+//      applied as qfrc_applied, held over the period (E, V from the period
+//      start, D at the middle of the period);
+//   4. mj_step with the model's integrator (RK4) and timestep dt.
+// Metrics and the observer are as in rlc::simulate, plus tension diagnostics.
+#pragma once
+
+#include "rlc/cable/rope_kinematics.hpp"
+#include "rlc/cable/tension_result.hpp"
+#include "rlc/control/types.hpp"
+#include "rlc/core/validation.hpp"
+#include "rlc/mujoco/plant.hpp"
+#include "rlc/sim/closed_loop.hpp"
+#include "rlc/trajectory/phase_clock.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace rlc {
+
+template <int Ropes = 6>
+struct MujocoSimulationResult : SimulationResult<double> {
+  std::int64_t inexact_tension_periods{0};  ///< solver status not kOk/kAtBound
+  double max_torque_residual_nm{0};         ///< max ‖A′T − τ‖ over the run
+  int mujoco_warnings{0};                   ///< MuJoCo warnings raised during the run
+};
+
+/// One control period as the observer sees it.
+template <int Ropes = 6>
+struct MujocoSimulationSample : SimulationSample<double> {
+  Eigen::Matrix<double, Ropes, 1> tensions_n;
+  Eigen::Vector2d achieved_torque_nm;  ///< A′T at the period start
+  TensionStatus tension_status{TensionStatus::kOk};
+};
+
+/// Runs `controller` on the MuJoCo plant (with ropes) for settings.cycles gait
+/// cycles, starting on the desired trajectory at φ = 0 with its velocity;
+/// `solver.solve(A′, τ)` turns torques into tensions, `disturbance(phase)` is
+/// D of eq. (3) [hip, knee], N·m. Sets the plant's timestep to settings.dt_s
+/// and its time to 0. Throws ConfigError for bad settings or a plant without
+/// ropes; the loop itself does not allocate.
+template <int Ropes, class Controller, class Trajectory, class Disturbance, class Solver,
+          class Observer = NoObserver>
+MujocoSimulationResult<Ropes> simulate_on_mujoco(
+    MujocoLegPlant<Ropes>& plant, Controller& controller, const Trajectory& trajectory,
+    const Disturbance& disturbance, const Solver& solver,
+    const SimulationSettings<double>& settings, Observer&& observer = Observer{}) {
+  using Vector2 = Eigen::Vector2d;
+  require_positive("simulation.dt_s", settings.dt_s);
+  if (settings.cycles < 1)
+    detail::throw_config_error("simulation.cycles", settings.cycles, "must be >= 1");
+  if (!plant.has_ropes())
+    detail::throw_config_error("simulate_on_mujoco.plant", "no ropes",
+                               "the MuJoCo plant needs its ropes");
+  plant.set_timestep(settings.dt_s);
+  GaitPhaseClock<double> clock(trajectory.omega_rad_s(), settings.speed_factor,
+                               settings.speed_factor > 2.0 ? settings.speed_factor : 2.0);
+  MujocoSimulationResult<Ropes> result;
+  result.cycles.resize(static_cast<std::size_t>(settings.cycles));
+
+  const auto start = trajectory.at_phase(0.0, settings.speed_factor);
+  plant.set_state(start.position, start.velocity);
+  plant.data()->time = 0;
+  const int warnings_at_start = plant.warnings();
+  const LegModel<double>& leg = plant.leg();
+
+  Vector2 pos_sq = Vector2::Zero(), vel_sq = Vector2::Zero();
+  const double dt = settings.dt_s;
+  while (clock.cycle() < settings.cycles) {
+    const auto c = static_cast<std::size_t>(clock.cycle());
+    const double phase = clock.phase();
+    const Vector2 q = plant.position_rad(), dq = plant.velocity_rad_s();
+
+    ControlInput<double, 2> in;
+    in.phase = phase;
+    in.speed_factor = clock.speed_factor();
+    in.time_s = clock.elapsed_s();
+    in.dt_s = dt;
+    in.position_rad = q;
+    in.velocity_rad_s = dq;
+    const auto out = controller.update(in);
+    const Vector2 tau = out.torque_nm;
+    if (is_fault(out.status)) ++result.fault_periods;
+    if (out.status == ControlStatus::kSaturated) ++result.saturated_periods;
+
+    const auto tension = solver.solve(structure_matrix(plant.ropes(), q), tau);
+    if (!exact(tension.status)) ++result.inexact_tension_periods;
+    if (tension.residual_nm > result.max_torque_residual_nm)
+      result.max_torque_residual_nm = tension.residual_nm;
+
+    const auto desired = trajectory.at_phase(phase, clock.speed_factor());
+    const Vector2 e = q - desired.position, de = dq - desired.velocity;
+    auto& m = result.cycles[c];
+    pos_sq += e.cwiseAbs2();
+    vel_sq += de.cwiseAbs2();
+    m.pos_max_rad = m.pos_max_rad.cwiseMax(e.cwiseAbs());
+    m.torque_peak_nm = m.torque_peak_nm.cwiseMax(tau.cwiseAbs());
+    ++m.periods;
+    MujocoSimulationSample<Ropes> sample;
+    static_cast<SimulationSample<double>&>(sample) = SimulationSample<double>{
+        clock.elapsed_s(), phase, clock.cycle(), desired.position, desired.velocity, q, dq, tau,
+        out.status};
+    sample.tensions_n = tension.tensions_n;
+    sample.achieved_torque_nm = tension.achieved_torque_nm;
+    sample.tension_status = tension.status;
+    observer(sample);
+
+    const Vector2 passive =
+        leg.elastic(q) + leg.viscous(dq) + disturbance(phase + 0.5 * dt * clock.phase_rate_hz());
+    const MujocoStatus stepped = plant.step(tension.tensions_n, -passive);
+    clock.advance(dt);
+    ++result.periods;
+
+    if (clock.cycle() != static_cast<std::int64_t>(c)) {
+      m.pos_rms_rad = (pos_sq / double(m.periods)).cwiseSqrt();
+      m.vel_rms_rad_s = (vel_sq / double(m.periods)).cwiseSqrt();
+      pos_sq.setZero();
+      vel_sq.setZero();
+    }
+    // MuJoCo resets the state after a bad acceleration and warns: stop then too.
+    if (stepped != MujocoStatus::kOk || !plant.position_rad().allFinite() ||
+        !plant.velocity_rad_s().allFinite()) {
+      result.diverged = true;
+      break;
+    }
+  }
+  result.mujoco_warnings = plant.warnings() - warnings_at_start;
+  return result;
+}
+
+}  // namespace rlc
