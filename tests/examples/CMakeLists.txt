@@ -1,6 +1,6 @@
 # End-to-end checks of the examples: run them as a user would, then assert the
 # issue's acceptance properties on what they wrote.
-if(NOT (TARGET paper_reproduction AND TARGET patient_sweep))
+if(NOT (TARGET paper_reproduction AND TARGET patient_sweep AND TARGET rope_tensions))
   return()
 endif()
 find_package(nlohmann_json 3 REQUIRED)
@@ -12,8 +12,10 @@ add_test(NAME examples.paper_reproduction.paper
          COMMAND paper_reproduction --preset paper --out ${out}/paper)
 add_test(NAME examples.patient_sweep
          COMMAND sh -c "$<TARGET_FILE:patient_sweep> --json > ${out}/sweep.json")
+add_test(NAME examples.rope_tensions
+         COMMAND sh -c "$<TARGET_FILE:rope_tensions> --json > ${out}/ropes.json")
 set_tests_properties(examples.paper_reproduction.default examples.paper_reproduction.paper
-                     examples.patient_sweep PROPERTIES FIXTURES_SETUP example_runs LABELS examples)
+                     examples.patient_sweep examples.rope_tensions PROPERTIES FIXTURES_SETUP example_runs LABELS examples)
 # Bad flags and values: a message and exit code 2.
 foreach(args "--cycles;abc" "--cycles;0" "--preset;fast" "--mass-kg;-3" "--height-m" "--bogus")
   string(REPLACE ";" "_" tag "${args}")

@@ -96,4 +96,17 @@ TEST(PatientSweep, RlcBeatsPdTenfoldForEveryPatientWithOneSetOfGains) {
   }
 }
 
+TEST(RopeTensions, DefaultScenarioIsFeasibleWithinBoundsAndExact) {
+  const json s = load(kRuns + "/ropes.json");
+  ASSERT_EQ(s.size(), 8u) << s.dump();  // exactly the documented keys
+  EXPECT_TRUE(s["feasible"].get<bool>());
+  EXPECT_DOUBLE_EQ(s["t_min_n"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(s["t_max_n"].get<double>(), 400.0);
+  EXPECT_GE(s["min_tension_n"].get<double>(), s["t_min_n"].get<double>());
+  EXPECT_LE(s["max_tension_n"].get<double>(), s["t_max_n"].get<double>());
+  EXPECT_LE(s["residual_max_nm"].get<double>(), 1e-6);
+  // The paper's pseudo-inverse asks some rope to push over the cycle.
+  EXPECT_LT(s["pinv_min_n"].get<double>(), 0.0);
+}
+
 }  // namespace

@@ -47,6 +47,21 @@ TEST(PhaseClock, BadInputLeavesClockUnchanged) {
   EXPECT_THROW(rlc::GaitPhaseClock<double>(2.0, 3.0, 2.0), rlc::ConfigError);
 }
 
+TEST(PhaseClock, HugeStepCountsCyclesWithoutLooping) {
+  // 1e8 s at 2.094 rad/s is 3.33e7 cycles in one call: counted, not looped.
+  rlc::GaitPhaseClock<float> clock(2.094f);
+  ASSERT_EQ(clock.advance(1e8f), rlc::ClockStatus::kOk);
+  EXPECT_NEAR(static_cast<double>(clock.cycle()), 1e8 * 2.094 / kTwoPi,
+              1e8 * 2.094 / kTwoPi * 1e-6);
+  EXPECT_GE(clock.phase(), 0.0f);
+  EXPECT_LT(clock.phase(), 1.0f);
+  // A step of more cycles than an int64 counts is refused, clock unchanged.
+  rlc::GaitPhaseClock<double> big(2.094);
+  EXPECT_EQ(big.advance(1e300), rlc::ClockStatus::kInvalidStep);
+  EXPECT_EQ(big.cycle(), 0);
+  EXPECT_EQ(big.elapsed_s(), 0.0);
+}
+
 TEST(PhaseClock, FloatPhaseStaysInUnitIntervalOverManyCycles) {
   rlc::GaitPhaseClock<float> clock(2.094f);
   rlc::test::AllocationCounter counter;

@@ -40,17 +40,19 @@ class GaitPhaseClock {
   Scalar speed_factor() const noexcept { return speed_; }
   Scalar omega_rad_s() const noexcept { return omega_rad_s_; }
   /// dφ/dt (1/s).
-  Scalar phase_rate_hz() const noexcept { return speed_ * omega_rad_s_ / (Scalar(2) * kPi<Scalar>); }
+  Scalar phase_rate_hz() const noexcept {
+    return speed_ * omega_rad_s_ / (Scalar(2) * kPi<Scalar>);
+  }
 
   /// Advances by dt_s seconds at the current speed.
   ClockStatus advance(Scalar dt_s) noexcept {
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return ClockStatus::kInvalidStep;
-    Scalar next = phase_ + dt_s * phase_rate_hz();
-    while (next >= Scalar(1)) {  // at most once per call for any sane dt
-      next -= Scalar(1);
-      ++cycle_;
-    }
-    phase_ = next;
+    const Scalar next = phase_ + dt_s * phase_rate_hz();
+    // Beyond 2^53 cycles in one step the count cannot be represented: refuse.
+    if (!(next < Scalar(9.0e15))) return ClockStatus::kInvalidStep;
+    const Scalar whole = std::floor(next);  // completed cycles in this step (0 or 1 normally)
+    cycle_ += static_cast<std::int64_t>(whole);
+    phase_ = wrap_phase(next - whole);
     elapsed_s_ += dt_s;
     return ClockStatus::kOk;
   }

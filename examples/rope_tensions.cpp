@@ -1,0 +1,106 @@
+// From joint torques to rope tensions (paper eqs. 20–22 and beyond): runs the
+// default RLC simulation, then at every control period of the last gait cycle
+// solves the six tensions with the bounded solver and, for comparison, with
+// the paper's pseudo-inverse. Prints per-rope min/max and writes
+// tensions.csv (plot: examples/plots/tensions.gp); --json prints one object.
+#include <rlc/cable/cable.hpp>
+#include <rlc/rlc.hpp>
+
+#include "common/cli.hpp"
+#include "common/report.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+using namespace rlc;
+
+int main(int argc, char** argv) try {
+  const examples::Flags flags(argc, argv,
+                              {{"--cycles", "gait cycles to simulate (default 20)"},
+                               {"--out", "output folder (default out)"},
+                               {"--height-m", "patient height, 1.0-2.5 m (default 1.75)"},
+                               {"--mass-kg", "patient mass, 20-200 kg (default 70)"},
+                               {"--t-min-n", "rope preload T_min (default 10 N)"},
+                               {"--t-max-n", "drive-unit limit T_max (default 400 N)"},
+                               {"--json", "(switch) print only one JSON object"}});
+  if (flags.help()) {
+    flags.print_usage("rope_tensions", "bounded rope tensions over the last gait cycle");
+    return 0;
+  }
+  const int cycles = flags.integer("--cycles", 20, 1, 100000);
+  const std::string out_dir = flags.text("--out", "out");
+  const double height_m = flags.number("--height-m", 1.75, 1.0, 2.5);
+  const double mass_kg = flags.number("--mass-kg", 70.0, 20.0, 200.0);
+  const auto limits = TensionLimits<double>::common(flags.number("--t-min-n", 10.0, 0.0, 1e4),
+                                                    flags.number("--t-max-n", 400.0, 0.0, 1e4));
+  const bool as_json = flags.has("--json");
+
+  // The default scenario, as in paper_reproduction.
+  const auto leg_params = LegParameters<double>::from_anthropometry(height_m, mass_kg);
+  const LegModel<double> leg(leg_params);
+  const auto gait = presets::paper_gait<double>();
+  RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait,
+                                                              presets::tuned_default<double>());
+  SimulationSettings<double> settings;
+  settings.cycles = cycles;
+  examples::TraceRecorder trace(static_cast<std::size_t>(cycles * gait.period_s() * 1000) + 2);
+  simulate(leg, rlc, gait, PeriodicStepDisturbance<double>{}, settings, nullptr, trace);
+
+  const auto ropes = RopeGeometry<double>::default_for(leg_params.thigh.length_m,
+                                                       leg_params.shank.length_m, 0.530 * height_m);
+  const BoundedTensionSolver<double> bounded(limits);
+  const PseudoInverseTensionSolver<double> pinv;
+
+  Eigen::Matrix<double, 6, 1> t_lo = Eigen::Matrix<double, 6, 1>::Constant(1e300);
+  Eigen::Matrix<double, 6, 1> t_hi = -t_lo;
+  double residual_max = 0, pinv_min = 1e300, pinv_max = -1e300;
+  bool feasible = true;
+  std::filesystem::create_directories(out_dir);
+  std::ofstream csv(out_dir + "/tensions.csv");
+  csv << "phase,hip_nm,knee_nm,t0_n,t1_n,t2_n,t3_n,t4_n,t5_n,pinv0_n,pinv1_n,pinv2_n,pinv3_n,"
+         "pinv4_n,pinv5_n\n";
+  for (const auto& s : trace.samples) {
+    if (s.cycle != cycles - 1) continue;  // the last gait cycle
+    const auto a = structure_matrix(ropes, s.position_rad);
+    const auto t = bounded.solve(a, s.torque_nm);
+    const auto p = pinv.solve(a, s.torque_nm);
+    feasible = feasible && t.exact();
+    residual_max = std::max(residual_max, t.residual_nm);
+    t_lo = t_lo.cwiseMin(t.tensions_n);
+    t_hi = t_hi.cwiseMax(t.tensions_n);
+    pinv_min = std::min(pinv_min, p.tensions_n.minCoeff());
+    pinv_max = std::max(pinv_max, p.tensions_n.maxCoeff());
+    csv << s.phase << ',' << s.torque_nm[0] << ',' << s.torque_nm[1];
+    for (int i = 0; i < 6; ++i) csv << ',' << t.tensions_n[i];
+    for (int i = 0; i < 6; ++i) csv << ',' << p.tensions_n[i];
+    csv << '\n';
+  }
+
+  if (as_json) {
+    const examples::json j = {{"feasible", feasible},
+                              {"t_min_n", limits.min_n.minCoeff()},
+                              {"t_max_n", limits.max_n.maxCoeff()},
+                              {"min_tension_n", t_lo.minCoeff()},
+                              {"max_tension_n", t_hi.maxCoeff()},
+                              {"residual_max_nm", residual_max},
+                              {"pinv_min_n", pinv_min},
+                              {"pinv_max_n", pinv_max}};
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+  }
+  std::printf("last gait cycle, bounded tensions in [%.0f, %.0f] N:\n", limits.min_n.minCoeff(),
+              limits.max_n.maxCoeff());
+  for (int i = 0; i < 6; ++i) std::printf("  rope %d: %7.2f … %7.2f N\n", i, t_lo[i], t_hi[i]);
+  std::printf("feasible at every period: %s, worst torque residual %.3g N·m\n",
+              feasible ? "yes" : "NO", residual_max);
+  std::printf("the paper's pseudo-inverse (eq. 22) would ask for %.2f … %.2f N\n", pinv_min,
+              pinv_max);
+  std::printf("wrote %s/tensions.csv\n", out_dir.c_str());
+  return feasible ? 0 : 1;
+} catch (const rlc::examples::UsageError& e) {
+  std::fprintf(stderr, "rope_tensions: %s (see --help)\n", e.message.c_str());
+  return 2;
+} catch (const rlc::ConfigError& e) {
+  std::fprintf(stderr, "rope_tensions: %s\n", e.what());
+  return 2;
+}
