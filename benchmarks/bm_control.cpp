@@ -4,6 +4,8 @@
 // Target: BM_RlcStep median ≤ 150 ns (Release); BM_RlcStepN flat in N.
 #include <benchmark/benchmark.h>
 
+#include "latency.hpp"
+
 #include <rlc/basis/basis.hpp>
 #include <rlc/control/control.hpp>
 #include <rlc/trajectory/trajectory.hpp>
@@ -17,13 +19,7 @@ namespace {
 
 using Traj = rlc::JointTrajectory<double, 2, 8>;
 
-double max_of(const std::vector<double>& v) {
-  return *std::max_element(v.begin(), v.end());
-}
-
-void with_stats(benchmark::internal::Benchmark* b) {
-  b->Repetitions(5)->ReportAggregatesOnly(true)->ComputeStatistics("max", max_of);
-}
+using rlc::bench::with_stats;
 
 // 3000 consecutive 1 ms periods along the paper gait (one cycle), measured
 // state = desired + a small perturbation, so every branch is the real one.
@@ -58,6 +54,10 @@ void run_periods(benchmark::State& state, Controller& ctrl) {
     if (++k == inputs.size()) k = 0;
   }
   state.SetItemsProcessed(state.iterations());
+  rlc::bench::add_latency_counters(state, [&](int i) {
+    auto out = ctrl.update(inputs[static_cast<std::size_t>(i) % inputs.size()]);
+    benchmark::DoNotOptimize(out);
+  });
 }
 
 void BM_RlcStep(benchmark::State& state) {
@@ -94,6 +94,10 @@ void BM_FourierTrajectory(benchmark::State& state) {
     if (t > 3) t = 0;
   }
   state.SetItemsProcessed(state.iterations());
+  rlc::bench::add_latency_counters(state, [&](int i) {
+    auto p = traj.evaluate(1e-3 * (i % 3000));
+    benchmark::DoNotOptimize(p);
+  });
 }
 BENCHMARK(BM_FourierTrajectory)->Apply(with_stats);
 

@@ -3,6 +3,8 @@
 // This is what a gain-tuning sweep pays per simulated cycle.
 #include <benchmark/benchmark.h>
 
+#include "latency.hpp"
+
 #include <rlc/control/control.hpp>
 #include <rlc/model/model.hpp>
 #include <rlc/sim/sim.hpp>
@@ -31,12 +33,6 @@ void BM_SimulateCycle(benchmark::State& state) {
   state.counters["periods_per_cycle"] =
       benchmark::Counter(static_cast<double>(periods) / static_cast<double>(state.iterations()));
 }
-BENCHMARK(BM_SimulateCycle)
-    ->Unit(benchmark::kMillisecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
-    ->ComputeStatistics("max", [](const std::vector<double>& v) {
-      return *std::max_element(v.begin(), v.end());
-    });
+BENCHMARK(BM_SimulateCycle)->Unit(benchmark::kMillisecond)->Apply(rlc::bench::with_stats);
 
 }  // namespace

@@ -4,6 +4,8 @@
 // benchmark runs 5 repetitions and reports mean, median, stddev and max.
 #include <benchmark/benchmark.h>
 
+#include "latency.hpp"
+
 #include <rlc/transport/transport.hpp>
 
 #include <algorithm>
@@ -13,13 +15,7 @@
 
 namespace {
 
-double max_of(const std::vector<double>& v) {
-  return *std::max_element(v.begin(), v.end());
-}
-
-void with_stats(benchmark::internal::Benchmark* b) {
-  b->Repetitions(5)->ReportAggregatesOnly(true)->ComputeStatistics("max", max_of);
-}
+using rlc::bench::with_stats;
 
 rlc::FeedbackBuffer sample_feedback_bytes() {
   rlc::FeedbackBlock fb;
@@ -50,6 +46,11 @@ void BM_S7EncodeDecode(benchmark::State& state) {
     benchmark::DoNotOptimize(rlc::decode(fbuf, fb));
     benchmark::ClobberMemory();
   }
+  rlc::bench::add_latency_counters(state, [&](int) {
+    ++cmd.sequence;
+    benchmark::DoNotOptimize(rlc::encode(cmd, cbuf));
+    benchmark::DoNotOptimize(rlc::decode(fbuf, fb));
+  });
 }
 BENCHMARK(BM_S7EncodeDecode)->Apply(with_stats);
 
