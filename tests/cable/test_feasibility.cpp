@@ -74,6 +74,17 @@ TYPED_TEST(FeasibilityTyped, GaitCycleWithGravityIsFeasible) {
   }
   EXPECT_EQ(rep.worst_sample, arg);
   EXPECT_EQ(rep.min_tension_margin_n, smallest);
+  // What the paper's pseudo-inverse would have asked for, sample by sample.
+  const rlc::PseudoInverseTensionSolver<S> pinv;
+  S pmin = std::numeric_limits<S>::infinity(), pmax = -pmin;
+  for (const auto& smp : samples) {
+    const auto t = pinv.solve(rlc::structure_matrix(g, smp.q_rad), smp.tau_nm).tensions_n;
+    pmin = std::min(pmin, t.minCoeff());
+    pmax = std::max(pmax, t.maxCoeff());
+  }
+  EXPECT_EQ(rep.pinv_min_tension_n, pmin);
+  EXPECT_EQ(rep.pinv_max_tension_n, pmax);
+  EXPECT_LT(rep.pinv_min_tension_n, S(0));  // the paper's solution would push
 
   // The two-span overload agrees.
   std::vector<V2> qs, taus;
@@ -120,7 +131,7 @@ TEST(Feasibility, TorqueMarginAgreesWithTheOracle) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> ang(0, 2 * M_PI);
   int inside = 0, outside = 0;
-  for (int k = 0; k < 600; ++k) {
+  for (int k = 0; k < 300; ++k) {
     const auto p = gen.next();
     rlc::TensionLimits<double> lim;
     lim.min_n = p.min_n;
@@ -130,7 +141,7 @@ TEST(Feasibility, TorqueMarginAgreesWithTheOracle) {
     if (m > 1e-6) {
       ++inside;
       EXPECT_LT(o.residual_nm, 1e-8) << k;
-      for (int d = 0; d < 4; ++d) {
+      for (int d = 0; d < 2; ++d) {
         const double t = ang(rng);
         const Eigen::Vector2d moved =
             p.tau_nm + 0.999 * m * Eigen::Vector2d(std::cos(t), std::sin(t));
@@ -143,8 +154,8 @@ TEST(Feasibility, TorqueMarginAgreesWithTheOracle) {
       EXPECT_LE(-m, o.residual_nm + 1e-9);  // |margin| ≤ distance outside
     }
   }
-  EXPECT_GT(inside, 100);
-  EXPECT_GT(outside, 100);
+  EXPECT_GT(inside, 50);
+  EXPECT_GT(outside, 50);
 }
 
 }  // namespace

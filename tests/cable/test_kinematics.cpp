@@ -3,6 +3,7 @@
 // the moment of a unit rope force about the joints.
 #include <rlc/cable/cable.hpp>
 #include <rlc/core/math.hpp>
+#include <rlc/model/model.hpp>
 
 #include <gtest/gtest.h>
 
@@ -131,6 +132,35 @@ TYPED_TEST(KinematicsTyped, ColumnsAreMomentsOfTheRopeForceAboutTheJoints) {
   EXPECT_LT(a0(0, 3), 0);
   EXPECT_LT(a0(1, 4), 0);
   EXPECT_GT(a0(1, 5), 0);
+}
+
+// The ropes and the leg model (rlc/model) must share one kinematic
+// convention: attachment points on the segment axes and their Jacobians
+// J = ∂p/∂q from the model give the same A′ columns J ᵀu.
+TEST(Kinematics, AgreesWithTheLegModel) {
+  const auto params = rlc::LegParameters<double>::default_scenario();
+  const rlc::LegModel<double> model(params);
+  auto g =
+      RopeGeometry<double>::default_for(params.thigh.length_m, params.shank.length_m, 0.530 * 1.75);
+  for (auto& r : g.ropes) r.across_m = 0;  // the model's points lie on the axes
+  g.validate();
+  std::mt19937 rng(21);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector2d q = random_posture<double>(rng);
+    rlc::RopeState<double, 6> st;
+    rlc::evaluate_ropes(g, q, st);
+    for (int i = 0; i < 6; ++i) {
+      const auto& r = g.ropes[i];
+      const bool thigh = r.segment == LegSegment::kThigh;
+      const Eigen::Vector2d p =
+          thigh ? model.point_on_thigh(q, r.along_m) : model.point_on_shank(q, r.along_m);
+      const Eigen::Matrix2d j = thigh ? model.point_on_thigh_jacobian(q, r.along_m)
+                                      : model.point_on_shank_jacobian(q, r.along_m);
+      EXPECT_NEAR((st.attachment_m.col(i) - p).norm(), 0, 1e-12);
+      const Eigen::Vector2d u = (r.anchor_m - p).normalized();
+      EXPECT_NEAR((st.structure.col(i) - j.transpose() * u).norm(), 0, 1e-12);
+    }
+  }
 }
 
 TEST(Kinematics, NonFinitePostureGivesInvalidInputAndZeros) {

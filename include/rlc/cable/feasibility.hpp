@@ -4,6 +4,7 @@
 #pragma once
 
 #include "rlc/cable/bounded_tension_solver.hpp"
+#include "rlc/cable/pseudo_inverse_solver.hpp"
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/cable/rope_kinematics.hpp"
 #include "rlc/cable/torque_polygon.hpp"
@@ -42,6 +43,10 @@ struct FeasibilityReport {
   std::size_t min_torque_margin_sample{0};
   Scalar min_tension_n{std::numeric_limits<Scalar>::infinity()};   ///< over all samples
   Scalar max_tension_n{-std::numeric_limits<Scalar>::infinity()};  ///< over all samples
+  /// What the paper's T = A′⁺τ (eq. 22) would have asked for at the same
+  /// samples (finite samples only): can be negative or above T_max.
+  Scalar pinv_min_tension_n{std::numeric_limits<Scalar>::infinity()};
+  Scalar pinv_max_tension_n{-std::numeric_limits<Scalar>::infinity()};
 };
 
 namespace detail {
@@ -52,6 +57,7 @@ FeasibilityReport<Scalar> check_feasibility_impl(const RopeGeometry<Scalar, Rope
                                                  std::size_t n, Get get) noexcept {
   FeasibilityReport<Scalar> rep;
   const auto& lim = solver.limits();
+  const PseudoInverseTensionSolver<Scalar, Ropes> pinv(lim.min_n.minCoeff());
   Scalar worst_infeasible_residual = -1;
   for (std::size_t k = 0; k < n; ++k) {
     const FeasibilitySample<Scalar> s = get(k);
@@ -68,6 +74,11 @@ FeasibilityReport<Scalar> check_feasibility_impl(const RopeGeometry<Scalar, Rope
     if (k == 0 || res.residual_nm > rep.worst_residual_nm) {
       rep.worst_residual_nm = res.residual_nm;
       rep.worst_residual_sample = k;
+    }
+    const TensionResult<Scalar, Ropes> paper = pinv.solve(a, s.tau_nm);
+    if (paper.status != TensionStatus::kInvalidInput) {
+      rep.pinv_min_tension_n = std::min(rep.pinv_min_tension_n, paper.tensions_n.minCoeff());
+      rep.pinv_max_tension_n = std::max(rep.pinv_max_tension_n, paper.tensions_n.maxCoeff());
     }
     rep.min_tension_n = std::min(rep.min_tension_n, res.tensions_n.minCoeff());
     rep.max_tension_n = std::max(rep.max_tension_n, res.tensions_n.maxCoeff());

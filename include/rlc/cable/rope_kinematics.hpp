@@ -139,14 +139,26 @@ RopeKinematicsStatus evaluate_ropes(const RopeGeometry<Scalar, Ropes>& g,
   return out.status = status;
 }
 
-/// A′(q) only (2×Ropes), τ = A′ T. Non-finite q gives a zero matrix.
+/// A′(q) only (2×Ropes), τ = A′ T — the real-time call. Non-finite q gives a
+/// zero matrix; a zero-length rope a zero column (as evaluate_ropes).
 template <typename Scalar, int Ropes>
 Eigen::Matrix<Scalar, 2, Ropes> structure_matrix(
     const RopeGeometry<Scalar, Ropes>& g,
     const std::type_identity_t<Eigen::Matrix<Scalar, 2, 1>>& q_rad) noexcept {
-  RopeState<Scalar, Ropes> s;
-  evaluate_ropes(g, q_rad, s);
-  return s.structure;
+  Eigen::Matrix<Scalar, 2, Ropes> a = Eigen::Matrix<Scalar, 2, Ropes>::Zero();
+  if (!q_rad.allFinite()) return a;
+  Eigen::Matrix<Scalar, 2, 1> p;
+  Eigen::Matrix<Scalar, 2, 2> jac;
+  for (int i = 0; i < Ropes; ++i) {
+    const auto& r = g.ropes[static_cast<std::size_t>(i)];
+    detail::rope_attachment(r, g.thigh_length_m, q_rad[0], q_rad[1], p, jac);
+    const Eigen::Matrix<Scalar, 2, 1> d = r.anchor_m - p;
+    const Scalar l = d.norm();
+    const Scalar tiny = Scalar(1000) * Eigen::NumTraits<Scalar>::epsilon() *
+                        (r.anchor_m.norm() + p.norm() + Scalar(1));
+    if (l > tiny) a.col(i) = jac.transpose() * (d / l);
+  }
+  return a;
 }
 
 }  // namespace rlc
