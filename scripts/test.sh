@@ -17,10 +17,14 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-[ -n "$build_dir" ] || build_dir="build/test-${compiler//+/x}$([ $sanitize = ON ] && echo -asan)"
+if [ -z "$build_dir" ]; then
+  build_dir="build/test-${compiler//+/x}"
+  if [ "$sanitize" = ON ]; then build_dir="$build_dir-asan"; fi
+fi
 
 bash scripts/deps.sh
-[ -x tests/transport/snap7_server/install.sh ] && bash tests/transport/snap7_server/install.sh
+# The Snap7 test server (npm package node-snap7) for the S7 client tests.
+bash tests/transport/snap7_server/install.sh
 
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER="$compiler" \
   -DRLC_WERROR=ON -DRLC_SANITIZE="$sanitize" -DRLC_BUILD_EXAMPLES=ON -DRLC_BUILD_BENCHMARKS=ON
