@@ -9,4 +9,5 @@
 #include "rlc/transport/s7_client.hpp"
 #include "rlc/transport/s7_protocol.hpp"
 #include "rlc/transport/s7_transport.hpp"
+#include "rlc/transport/simulated_plc.hpp"
 #include "rlc/transport/status.hpp"
