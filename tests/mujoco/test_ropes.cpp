@@ -90,7 +90,9 @@ TEST(MujocoRopes, SparseTendonJacobianReadsTheSameAsDense) {
     ASSERT_EQ(f.plant.set_state(s.q, s.dq), rlc::MujocoStatus::kOk);
     ASSERT_TRUE(mj_isSparse(f.plant.model()));
     EXPECT_TRUE(f.plant.tendon_jacobian().isApprox(dense, 1e-14));
-    EXPECT_GT(dense.cwiseAbs().minCoeff(), 0.0);  // every rope moves with the hip
+    EXPECT_GT(dense.col(0).cwiseAbs().minCoeff(), 0.0);            // every rope moves with the hip
+    EXPECT_EQ(dense.col(1).head<4>(), Vec6::Zero().head<4>());     // thigh ropes ignore the knee
+    EXPECT_GT(dense.col(1).tail<2>().cwiseAbs().minCoeff(), 0.0);  // shank ropes do not
   }
 }
 
