@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds and runs the whole rlc test suite (installs what is missing first).
-#   scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR]
+#   scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR] [--no-benchmarks]
 # Warnings are errors (-Wall -Wextra -Wpedantic -Werror).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,12 +8,14 @@ cd "$(dirname "$0")/.."
 sanitize=OFF
 compiler=g++
 build_dir=""
+benchmarks=ON
 while [ $# -gt 0 ]; do
   case "$1" in
     --sanitize) sanitize=ON ;;
     --compiler) compiler="$2"; shift ;;
     --build-dir) build_dir="$2"; shift ;;
-    *) echo "usage: scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR]" >&2; exit 2 ;;
+    --no-benchmarks) benchmarks=OFF ;;
+    *) echo "usage: scripts/test.sh [--sanitize] [--compiler g++|clang++] [--build-dir DIR] [--no-benchmarks]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -27,6 +29,6 @@ bash scripts/deps.sh
 bash tests/transport/snap7_server/install.sh
 
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER="$compiler" \
-  -DRLC_WERROR=ON -DRLC_SANITIZE="$sanitize" -DRLC_BUILD_EXAMPLES=ON -DRLC_BUILD_BENCHMARKS=ON
+  -DRLC_WERROR=ON -DRLC_SANITIZE="$sanitize" -DRLC_BUILD_EXAMPLES=ON -DRLC_BUILD_BENCHMARKS="$benchmarks"
 cmake --build "$build_dir" -j"$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
