@@ -1,0 +1,204 @@
+// The control loop of the robot: RLC (eq. 19) + bounded tension solver at
+// 1 kHz, talking to the PLC through the S7 data blocks (docs/s7-data-blocks.md).
+// Default: against SimulatedPlc (the default patient's leg behind the same
+// bytes) in simulated time, as fast as possible — timings are step() compute
+// times. With --plc HOST: a real S7 PLC in real time (sleep_until pacing).
+// Prints per-cycle tracking (RMS of measured θ − θ_e) and loop statistics.
+// Exit code 0; 1 when some period needed the safe output (or the connect
+// failed); 2 for bad flags.
+#include <rlc/cable/cable.hpp>
+#include <rlc/loop/loop.hpp>
+#include <rlc/rlc.hpp>
+#include <rlc/transport/simulated_plc.hpp>
+
+#include "common/cli.hpp"
+#include "common/report.hpp"
+
+#include <thread>
+
+using namespace rlc;
+using rlc::examples::json;
+using Micros = std::chrono::duration<double, std::micro>;
+
+namespace {
+
+json to_json(const SampleSummary& s) {
+  return {
+      {"count", s.count}, {"min", s.min}, {"median", s.median}, {"max", s.max}, {"mean", s.mean}};
+}
+
+struct RunResult {
+  std::vector<Eigen::Vector2d> cycle_rms;
+  double tension_min = 1e300, tension_max = -1e300;
+  std::uint64_t periods = 0, not_ok = 0, safe = 0, misses = 0;
+  SampleStatistics step_us, compute_us, round_trip_us, period_us, jitter_us;
+  explicit RunResult(std::size_t n)
+      : step_us(n), compute_us(n), round_trip_us(n), period_us(n), jitter_us(n) {}
+};
+
+// Runs `cycles` gait cycles; realtime: one step per dt on absolute deadlines.
+template <typename Loop, typename Gait>
+void run(Loop& loop, const Gait& gait, int cycles, bool realtime, RunResult& out) {
+  const double dt = loop.config().dt_s;
+  const auto period =
+      std::chrono::duration_cast<TransportClock::duration>(std::chrono::duration<double>(dt));
+  Eigen::Vector2d sq = Eigen::Vector2d::Zero();
+  int n = 0;
+  std::int64_t cycle = 0;
+  auto next = TransportClock::now();
+  auto last_start = next;
+  while (loop.clock().cycle() < cycles) {
+    LoopReport<double> r;
+    if (realtime) {
+      std::this_thread::sleep_until(next);
+      const auto start = TransportClock::now();
+      if (out.periods > 0) {
+        const double p = Micros(start - last_start).count();
+        out.period_us.add(p);
+        out.jitter_us.add(std::abs(p - dt * 1e6));
+      }
+      last_start = start;
+      r = loop.step(next + period / 2, next + period * 9 / 10);
+      next += period;
+      if (TransportClock::now() > next) {
+        ++out.misses;
+        next = TransportClock::now();  // re-anchor after an overrun
+      }
+    } else {
+      r = loop.step();
+    }
+    ++out.periods;
+    out.not_ok += r.status != LoopStatus::kOk;
+    out.safe += r.safe_output;
+    out.tension_min = std::min(out.tension_min, r.tension_n.minCoeff());
+    out.tension_max = std::max(out.tension_max, r.tension_n.maxCoeff());
+    out.step_us.add(Micros(r.step_time).count());
+    out.compute_us.add(Micros(r.compute_time()).count());
+    out.round_trip_us.add(Micros(r.round_trip()).count());
+    if (r.cycle != cycle) {
+      out.cycle_rms.push_back((sq / n).cwiseSqrt());
+      sq.setZero();
+      n = 0;
+      cycle = r.cycle;
+    }
+    sq += (r.position_rad - gait.at_phase(r.phase, 1.0).position).cwiseAbs2();
+    ++n;
+  }
+  if (n > 0) out.cycle_rms.push_back((sq / n).cwiseSqrt());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const examples::Flags flags(
+      argc, argv,
+      {{"--cycles", "gait cycles (default 20)"},
+       {"--json", "(switch) print one JSON object instead of the text report"},
+       {"--plc", "HOST: run against a real S7 PLC in real time (default: SimulatedPlc)"},
+       {"--port", "ISO-on-TCP port (default 102)"},
+       {"--rack", "PLC rack (default 0)"},
+       {"--slot", "PLC slot (default 1: S7-1200/1500)"},
+       {"--db-command", "command DB number (default 100)"},
+       {"--db-feedback", "feedback DB number (default 101)"}});
+  if (flags.help()) {
+    flags.print_usage("plc_loop", "RLC + tension solver through the S7 data blocks");
+    return 0;
+  }
+  const int cycles = flags.integer("--cycles", 20, 1, 100000);
+  const bool as_json = flags.has("--json");
+  S7TransportConfig s7;
+  s7.client.host = flags.text("--plc", "");
+  s7.client.port = static_cast<std::uint16_t>(flags.integer("--port", 102, 1, 65535));
+  s7.client.rack = flags.integer("--rack", 0, 0, 7);
+  s7.client.slot = flags.integer("--slot", 1, 0, 31);
+  s7.command_db = static_cast<std::uint16_t>(flags.integer("--db-command", 100, 1, 65535));
+  s7.feedback_db = static_cast<std::uint16_t>(flags.integer("--db-feedback", 101, 1, 65535));
+  const bool real = flags.has("--plc");
+
+  // The default scenario (DESIGN.md §5): 1.75 m / 70 kg, paper gait, tuned RLC.
+  const auto gait = presets::paper_gait<double>();
+  const auto leg = LegParameters<double>::default_scenario();
+  const auto geometry = winter_rope_geometry(leg);
+  RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait,
+                                                              presets::tuned_default<double>());
+  const BoundedTensionSolver<double> solver;  // [10, 400] N
+  RunResult result(static_cast<std::size_t>(cycles * gait.period_s() * 1000) + 16);
+  if (real) {
+    S7Transport plc(s7);
+    if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
+        st != TransportStatus::kOk) {
+      std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7.client.host.c_str(),
+                   unsigned(s7.client.port), std::string(to_string(st)).c_str());
+      return 1;
+    }
+    ControlLoop loop(rlc, solver, plc, geometry);
+    run(loop, gait, cycles, true, result);
+  } else {
+    SimulatedPlcConfig<double> cfg;
+    cfg.leg = leg;
+    cfg.geometry = geometry;
+    cfg.omega_rad_s = gait.omega_rad_s();
+    cfg.initial_position_rad = gait.at_phase(0.0, 1.0).position;
+    cfg.initial_velocity_rad_s = gait.at_phase(0.0, 1.0).velocity;
+    SimulatedPlc<double> plc(cfg);
+    ControlLoop loop(rlc, solver, plc, geometry);
+    run(loop, gait, cycles, false, result);
+  }
+
+  const auto step = result.step_us.summary(), compute = result.compute_us.summary();
+  const auto rtt = result.round_trip_us.summary(), per = result.period_us.summary();
+  const auto jit = result.jitter_us.summary();
+  if (as_json) {
+    json cyc = json::array();
+    for (const auto& c : result.cycle_rms) cyc.push_back({{"pos_rms_rad", {c[0], c[1]}}});
+    const json out = {
+        {"transport", real ? "s7" : "simulated"},
+        {"timing", real ? "real_time" : "simulated_time"},
+        {"dt_s", 0.001},
+        {"cycles", cyc},
+        {"tension_n", {{"min", result.tension_min}, {"max", result.tension_max}}},
+        {"limits_n", {{"min", solver.limits().min_n[0]}, {"max", solver.limits().max_n[0]}}},
+        {"statistics",
+         {{"periods", result.periods},
+          {"not_ok_periods", result.not_ok},
+          {"safe_output_periods", result.safe},
+          {"deadline_misses", result.misses},
+          {"step_us", to_json(step)},
+          {"compute_us", to_json(compute)},
+          {"round_trip_us", to_json(rtt)},
+          {"period_us", real ? to_json(per) : json(nullptr)},
+          {"jitter_us", real ? to_json(jit) : json(nullptr)}}}};
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf("plc_loop: %s, %d gait cycles, %llu periods of 1 ms\n\n",
+                real ? "real S7 PLC, real time" : "SimulatedPlc, simulated time", cycles,
+                static_cast<unsigned long long>(result.periods));
+    std::printf("%5s | %11s %11s   pos RMS [deg]\n", "cycle", "hip", "knee");
+    for (std::size_t c = 0; c < result.cycle_rms.size(); ++c)
+      std::printf("%5zu | %11.5f %11.5f\n", c + 1, rad_to_deg(result.cycle_rms[c][0]),
+                  rad_to_deg(result.cycle_rms[c][1]));
+    std::printf("\ntensions [N]: %.2f .. %.2f (limits %.0f .. %.0f)\n", result.tension_min,
+                result.tension_max, solver.limits().min_n[0], solver.limits().max_n[0]);
+    std::printf("periods not ok: %llu, safe output: %llu, deadline misses: %llu\n",
+                static_cast<unsigned long long>(result.not_ok),
+                static_cast<unsigned long long>(result.safe),
+                static_cast<unsigned long long>(result.misses));
+    const auto line = [](const char* name, const SampleSummary& s) {
+      std::printf("%-16s min %9.2f  median %9.2f  max %9.2f us\n", name, s.min, s.median, s.max);
+    };
+    line("step()", step);
+    line("compute", compute);
+    line("round trip", rtt);
+    if (real) {
+      line("period", per);
+      line("jitter |p - dt|", jit);
+    }
+  }
+  return result.safe == 0 ? 0 : 1;
+} catch (const rlc::examples::UsageError& e) {
+  std::fprintf(stderr, "plc_loop: %s (see --help)\n", e.message.c_str());
+  return 2;
+} catch (const rlc::ConfigError& e) {
+  std::fprintf(stderr, "plc_loop: %s\n", e.what());
+  return 2;
+}
