@@ -1,0 +1,548 @@
+// Scenario: one validated configuration of a run — patient, gait, controller,
+// disturbance, ropes, transport and simulation — aggregating the library's own
+// parameter structs, so that a clinic keeps one file per patient and a
+// researcher one file per experiment. This header has no dependency beyond the
+// library (Eigen); the file format lives in rlc/scenario/toml.hpp.
+//
+// File format: TOML, read with toml++ (Debian's header-only
+// libtomlplusplus-dev). Why TOML and not YAML: comments, typed values
+// (integer, float, bool, string; inf and nan are spelled out) and no
+// indentation semantics, so a clinician can edit a file by hand without a
+// misplaced space changing its meaning; toml++ reports the line and column of
+// every node, so an error names file:line:column and the key path.
+//
+// Units are SI and named in the keys (`mass_kg`, `dt_s`); degrees appear only
+// in the trajectory's Fourier coefficients (`a0_deg`), as in the paper's
+// eqs. (1)–(2). Joint order [hip, knee]. The scenario is double precision
+// (what the examples run); the builders return the library's structs.
+#pragma once
+
+#include "rlc/cable/rope_geometry.hpp"
+#include "rlc/cable/tension_result.hpp"
+#include "rlc/control/gains.hpp"
+#include "rlc/control/presets.hpp"
+#include "rlc/core/math.hpp"
+#include "rlc/core/validation.hpp"
+#include "rlc/model/disturbance.hpp"
+#include "rlc/model/leg_parameters.hpp"
+#include "rlc/model/measurement_noise.hpp"
+#include "rlc/safety/safety_supervisor.hpp"
+#include "rlc/safety/supervisor_config.hpp"
+#include "rlc/sim/closed_loop.hpp"
+#include "rlc/trajectory/joint_trajectory.hpp"
+#include "rlc/trajectory/presets.hpp"
+#include "rlc/transport/s7_transport.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace rlc {
+
+/// Version of the file layout (key `format_version`).
+inline constexpr int kScenarioFormatVersion = 1;
+/// Harmonics of the trajectory (order of eqs. 1–2) and of the smooth
+/// disturbance; files may give fewer, the rest are zero.
+inline constexpr int kScenarioHarmonics = 8;
+/// Largest basis size a scenario accepts (k̂ is allocated per patient).
+inline constexpr int kScenarioMaxBasisSize = 100000;
+/// Hip joint height above the floor as a fraction of body height (Winter,
+/// reference/anthropometry.md), for the default rope layout.
+inline constexpr double kHipHeightFraction = 0.530;
+
+enum class TrajectorySource { kPaper, kCoefficients };  ///< "paper" | "custom"
+enum class ControllerType { kRlc, kPd };                ///< "rlc" | "pd"
+enum class PdGainSource { kMatched, kExplicit };        ///< "matched" | "explicit"
+enum class DisturbanceType { kNone, kStep, kSmooth };   ///< "none" | "step" | "smooth"
+enum class RopeGeometrySource { kDefault, kExplicit };  ///< "default" | "explicit"
+enum class TransportKind { kStub, kPlc };               ///< "stub" | "plc"
+
+/// Optional per-field overrides of one Winter segment (kg, m, m, kg·m²).
+struct SegmentOverride {
+  std::optional<double> mass_kg, length_m, com_m, inertia_com_kgm2;
+
+  void apply_to(SegmentParameters<double>& s) const {
+    if (mass_kg) s.mass_kg = *mass_kg;
+    if (length_m) s.length_m = *length_m;
+    if (com_m) s.com_m = *com_m;
+    if (inertia_com_kgm2) s.inertia_com_kgm2 = *inertia_com_kgm2;
+  }
+  bool any() const { return mass_kg || length_m || com_m || inertia_com_kgm2; }
+};
+
+/// [patient]: segments from Winter's table for height_m and mass_kg
+/// (LegParameters::from_anthropometry), then the overrides, then the passive
+/// terms E and V of eq. (3).
+struct PatientScenario {
+  double height_m{1.75};
+  double mass_kg{70.0};
+  SegmentOverride thigh{}, shank{};
+  double gravity_m_s2{LegParameters<double>{}.gravity_m_s2};
+  Eigen::Vector2d stiffness_nm_rad{LegParameters<double>{}.stiffness_nm_rad};
+  Eigen::Vector2d neutral_angle_rad{LegParameters<double>{}.neutral_angle_rad};
+  Eigen::Vector2d damping_nms_rad{LegParameters<double>{}.damping_nms_rad};
+  EndOfRangeParameters<double> end_of_range{};
+};
+
+/// [trajectory]: the paper's gait (eqs. 1–2) or explicit coefficients in
+/// degrees; `hip_deg`/`knee_deg` are used only with kCoefficients.
+struct TrajectoryScenario {
+  TrajectorySource source{TrajectorySource::kPaper};
+  FourierSeries<double, kScenarioHarmonics> hip_deg{presets::paper_hip_deg<double>()};
+  FourierSeries<double, kScenarioHarmonics> knee_deg{presets::paper_knee_deg<double>()};
+  double omega_rad_s{presets::kPaperOmegaRadS<double>};
+  double speed_factor{SimulationSettings<double>{}.speed_factor};  ///< × nominal, in (0, 10]
+};
+
+/// [controller]: RLC gains (eq. 19) and the PD baseline. `type` says which one
+/// a single-controller run uses; paper_reproduction runs both.
+struct ControllerScenario {
+  ControllerType type{ControllerType::kRlc};
+  RlcGains<double, 2> rlc{presets::tuned_default<double>()};
+  PdGainSource pd_source{PdGainSource::kMatched};  ///< kMatched: pd_gains_matching(rlc)
+  PdGains<double, 2> pd{};                         ///< used with kExplicit
+};
+
+/// [disturbance]: D(φ) of eq. (3) and the optional sensor noise. `step` is
+/// used with kStep, `smooth` with kSmooth.
+struct DisturbanceScenario {
+  using Smooth = SmoothPeriodicDisturbance<double, kScenarioHarmonics>;
+  DisturbanceType type{DisturbanceType::kStep};
+  PeriodicStepDisturbance<double>::Parameters step{};
+  Smooth::Parameters smooth{Smooth::from_step(PeriodicStepDisturbance<double>{})};
+  MeasurementNoise<double>::Parameters noise{};  ///< off while every σ is 0
+};
+
+/// [ropes]: the default six-rope layout scaled to the patient
+/// (RopeGeometry::default_for) or six explicit ropes; tension bounds.
+struct RopesScenario {
+  RopeGeometrySource geometry{RopeGeometrySource::kDefault};
+  std::optional<double> hip_height_m{};  ///< default layout; unset: 0.530 × height
+  FrameDimensions<double> frame{};       ///< default layout
+  double min_rope_length_m{RopeGeometry<double, 6>{}.min_rope_length_m};
+  std::array<RopeAttachment<double>, 6> ropes{};  ///< used with kExplicit
+  TensionLimits<double, 6> tension{};
+};
+
+/// [safety]: limits of the SafetySupervisor (defaults:
+/// presets::leg_supervisor()). Its period is simulation.dt_s and its tension
+/// bounds are ropes.tension_*, so each value has one place in the file.
+struct SafetyScenario {
+  JointLimits<double, 2> position_limits{presets::leg_supervisor<double>().position_limits};
+  Eigen::Vector2d position_margin_rad{presets::leg_supervisor<double>().position_margin_rad};
+  double trajectory_tolerance_rad{presets::leg_supervisor<double>().trajectory_tolerance_rad};
+  Eigen::Vector2d max_velocity_rad_s{presets::leg_supervisor<double>().max_velocity_rad_s};
+  double max_position_jump_rad{presets::leg_supervisor<double>().max_position_jump_rad};
+  Eigen::Vector2d max_tracking_error_rad{presets::leg_supervisor<double>().max_tracking_error_rad};
+  Eigen::Vector2d max_torque_nm{presets::leg_supervisor<double>().max_torque_nm};
+  int max_stale_periods{presets::leg_supervisor<double>().max_stale_periods};
+  int max_write_failures{presets::leg_supervisor<double>().max_write_failures};
+  int max_infeasible_periods{presets::leg_supervisor<double>().max_infeasible_periods};
+  bool check_plc_status{presets::leg_supervisor<double>().check_plc_status};
+};
+
+/// [transport]: a stand-in PLC ("stub") or the S7 PLC; `s7` holds the
+/// connection and data-block layout for both (a stub stands in for the same PLC).
+struct TransportScenario {
+  TransportKind kind{TransportKind::kStub};
+  S7TransportConfig s7{};
+};
+
+/// [simulation]: control period = RK4 step, gait cycles, output folder.
+struct SimulationScenario {
+  double dt_s{SimulationSettings<double>{}.dt_s};
+  int cycles{SimulationSettings<double>{}.cycles};
+  std::string output_dir{"out"};
+};
+
+/// D(φ) of the scenario: none, the periodic step or the smooth series.
+/// Evaluation is noexcept and allocation-free (a switch, no virtual call).
+class ScenarioDisturbance {
+ public:
+  using Vector2 = Eigen::Vector2d;
+  using Smooth = DisturbanceScenario::Smooth;
+
+  /// Throws ConfigError (library field names) for bad parameters.
+  explicit ScenarioDisturbance(const DisturbanceScenario& d)
+      : type_(d.type), step_(d.step), smooth_(d.smooth) {}
+
+  DisturbanceType type() const noexcept { return type_; }
+  const PeriodicStepDisturbance<double>& step() const noexcept { return step_; }
+  const Smooth& smooth() const noexcept { return smooth_; }
+
+  Vector2 operator()(double phase) const noexcept {
+    switch (type_) {
+      case DisturbanceType::kStep:
+        return step_(phase);
+      case DisturbanceType::kSmooth:
+        return smooth_(phase);
+      case DisturbanceType::kNone:
+        break;
+    }
+    return Vector2::Zero();
+  }
+  Vector2 evaluate(double phase) const noexcept { return (*this)(phase); }
+
+ private:
+  DisturbanceType type_;
+  PeriodicStepDisturbance<double> step_;
+  Smooth smooth_;
+};
+
+namespace detail {
+
+/// One rename of a library field prefix into a scenario key path.
+struct FieldRename {
+  std::string_view from, to;
+};
+
+/// Runs `f`; a ConfigError "rlc: <field> = …" from it is re-thrown with the
+/// first matching prefix of <field> renamed (and the same prefix renamed where
+/// the reason mentions it), so library checks report scenario key paths.
+template <typename F>
+void relay_config_error(std::initializer_list<FieldRename> renames, F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    constexpr std::string_view head = "rlc: ";
+    std::string msg = e.what();
+    if (msg.rfind(head, 0) != 0) throw;
+    for (const auto& r : renames) {
+      if (msg.compare(head.size(), r.from.size(), r.from) != 0) continue;
+      msg.replace(head.size(), r.from.size(), r.to);
+      break;
+    }
+    // The reason may name other fields ("must be greater than tension_limits.min_n[0]").
+    const std::size_t field_end = msg.find(" = ", head.size());
+    if (field_end != std::string::npos)
+      for (const auto& r : renames) {
+        if (r.from.empty()) continue;
+        for (std::size_t at = msg.find(r.from, field_end); at != std::string::npos;
+             at = msg.find(r.from, at + r.to.size()))
+          msg.replace(at, r.from.size(), r.to);
+      }
+    throw ConfigError(msg);
+  }
+}
+
+template <int N>
+void require_each_finite(const std::string& field, const Eigen::Matrix<double, N, 1>& v) {
+  for (int i = 0; i < N; ++i) require_finite(indexed(field, i), v[i]);
+}
+
+}  // namespace detail
+
+/// The whole configuration of a run. Builders return the library's parameter
+/// structs; validate() runs every library check plus the scenario's own and
+/// names the offending field by its scenario key path ("patient.mass_kg").
+struct Scenario {
+  std::string description{};
+  PatientScenario patient{};
+  TrajectoryScenario trajectory{};
+  ControllerScenario controller{};
+  DisturbanceScenario disturbance{};
+  RopesScenario ropes{};
+  SafetyScenario safety{};
+  TransportScenario transport{};
+  SimulationScenario simulation{};
+
+  /// What the examples run without a file (DESIGN.md §5): patient 1.75 m /
+  /// 70 kg, paper gait, presets::tuned_default() with the matched PD, the
+  /// periodic step (+5 / −2.5 N·m over the first 60 %), default ropes and
+  /// tension bounds [10, 400] N, stub transport, dt = 1 ms, 20 cycles, "out".
+  static Scenario builtin_default() {
+    Scenario s;
+    s.description = "Built-in default (DESIGN.md section 5): tuned RLC vs matched PD";
+    return s;
+  }
+
+  /// The default scenario with the paper's Table 2 gains exactly.
+  static Scenario paper_table2() {
+    Scenario s;
+    s.description = "Paper Table 2 gains (Wang, Li & Zhang 2023), default scenario otherwise";
+    s.controller.rlc = presets::paper_table2<double, 2>();
+    return s;
+  }
+
+  /// Winter segments for the patient, overrides and passive terms applied.
+  /// Throws ConfigError for a height or mass outside Winter's table range.
+  LegParameters<double> leg_parameters() const {
+    LegParameters<double> p;
+    detail::relay_config_error({{"", "patient."}}, [&] {
+      p = LegParameters<double>::from_anthropometry(patient.height_m, patient.mass_kg);
+    });
+    patient.thigh.apply_to(p.thigh);
+    patient.shank.apply_to(p.shank);
+    p.gravity_m_s2 = patient.gravity_m_s2;
+    p.stiffness_nm_rad = patient.stiffness_nm_rad;
+    p.neutral_angle_rad = patient.neutral_angle_rad;
+    p.damping_nms_rad = patient.damping_nms_rad;
+    p.end_of_range = patient.end_of_range;
+    return p;
+  }
+
+  /// Fourier series in degrees actually used (the paper's for kPaper).
+  FourierSeries<double, kScenarioHarmonics> hip_series_deg() const {
+    return trajectory.source == TrajectorySource::kPaper ? presets::paper_hip_deg<double>()
+                                                         : trajectory.hip_deg;
+  }
+  FourierSeries<double, kScenarioHarmonics> knee_series_deg() const {
+    return trajectory.source == TrajectorySource::kPaper ? presets::paper_knee_deg<double>()
+                                                         : trajectory.knee_deg;
+  }
+
+  /// The desired gait in rad, [hip, knee]; converted exactly as
+  /// presets::paper_gait() does, so the paper preset gives the same numbers.
+  JointTrajectory<double, 2, kScenarioHarmonics> joint_trajectory() const {
+    const double k = deg_to_rad(1.0);
+    return JointTrajectory<double, 2, kScenarioHarmonics>(
+        {hip_series_deg().scaled(k), knee_series_deg().scaled(k)}, trajectory.omega_rad_s);
+  }
+
+  RlcGains<double, 2> rlc_gains() const { return controller.rlc; }
+
+  /// The PD baseline: pd_gains_matching(rlc) or the explicit gains.
+  PdGains<double, 2> pd_gains() const {
+    return controller.pd_source == PdGainSource::kMatched ? pd_gains_matching(controller.rlc)
+                                                          : controller.pd;
+  }
+
+  ScenarioDisturbance disturbance_model() const {
+    std::optional<ScenarioDisturbance> d;
+    detail::relay_config_error({{"step_disturbance.", "disturbance.step."},
+                                {"smooth_disturbance.", "disturbance.smooth."}},
+                               [&] { d.emplace(disturbance); });
+    return *d;
+  }
+
+  /// A fresh noise generator (seeded); check enabled() before using it.
+  MeasurementNoise<double> measurement_noise() const {
+    std::optional<MeasurementNoise<double>> n;
+    detail::relay_config_error({{"measurement_noise.", "disturbance.noise."}},
+                               [&] { n.emplace(disturbance.noise); });
+    return *n;
+  }
+
+  double hip_height_m() const {
+    return ropes.hip_height_m.value_or(kHipHeightFraction * patient.height_m);
+  }
+
+  /// Rope geometry for the patient's thigh and shank lengths.
+  RopeGeometry<double, 6> rope_geometry() const {
+    const auto leg = leg_parameters();
+    RopeGeometry<double, 6> g;
+    detail::relay_config_error({{"rope_geometry.ropes", "ropes.rope"},
+                                {"rope_geometry.frame.", "ropes.frame_"},
+                                {"rope_geometry.thigh_length_m", "patient.thigh.length_m"},
+                                {"rope_geometry.shank_length_m", "patient.shank.length_m"},
+                                {"rope_geometry.", "ropes."}},
+                               [&] {
+                                 if (ropes.geometry == RopeGeometrySource::kDefault) {
+                                   g = RopeGeometry<double, 6>::default_for(
+                                       leg.thigh.length_m, leg.shank.length_m, hip_height_m(),
+                                       ropes.frame);
+                                 } else {
+                                   g.ropes = ropes.ropes;
+                                   g.thigh_length_m = leg.thigh.length_m;
+                                   g.shank_length_m = leg.shank.length_m;
+                                 }
+                                 g.min_rope_length_m = ropes.min_rope_length_m;
+                                 g.validate();
+                               });
+    return g;
+  }
+
+  TensionLimits<double, 6> tension_limits() const { return ropes.tension; }
+
+  SimulationSettings<double> simulation_settings() const {
+    SimulationSettings<double> s;
+    s.dt_s = simulation.dt_s;
+    s.cycles = simulation.cycles;
+    s.speed_factor = trajectory.speed_factor;
+    return s;
+  }
+
+  S7TransportConfig s7_transport_config() const { return transport.s7; }
+
+  /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
+  /// tension bounds of [ropes].
+  SupervisorConfig<double, 2, 6> supervisor_config() const {
+    SupervisorConfig<double, 2, 6> c;
+    c.period_s = simulation.dt_s;
+    c.position_limits = safety.position_limits;
+    c.position_margin_rad = safety.position_margin_rad;
+    c.trajectory_tolerance_rad = safety.trajectory_tolerance_rad;
+    c.max_velocity_rad_s = safety.max_velocity_rad_s;
+    c.max_position_jump_rad = safety.max_position_jump_rad;
+    c.max_tracking_error_rad = safety.max_tracking_error_rad;
+    c.max_torque_nm = safety.max_torque_nm;
+    c.tension = ropes.tension;
+    c.max_stale_periods = safety.max_stale_periods;
+    c.max_write_failures = safety.max_write_failures;
+    c.max_infeasible_periods = safety.max_infeasible_periods;
+    c.check_plc_status = safety.check_plc_status;
+    return c;
+  }
+
+  /// Every check of every part; throws ConfigError naming the scenario key
+  /// path (e.g. "controller.rlc.kp[1]", "ropes.tension_max_n[0]").
+  void validate() const {
+    validate_patient();
+    validate_trajectory();
+    validate_controller();
+    validate_disturbance();
+    validate_ropes();
+    validate_safety();
+    validate_transport();
+    validate_simulation();
+  }
+
+ private:
+  void validate_patient() const {
+    const auto fin = [](const char* f, const std::optional<double>& v) {
+      if (v) require_finite(f, *v);
+    };
+    fin("patient.thigh.mass_kg", patient.thigh.mass_kg);
+    fin("patient.thigh.length_m", patient.thigh.length_m);
+    fin("patient.thigh.com_m", patient.thigh.com_m);
+    fin("patient.thigh.inertia_com_kgm2", patient.thigh.inertia_com_kgm2);
+    fin("patient.shank.mass_kg", patient.shank.mass_kg);
+    fin("patient.shank.length_m", patient.shank.length_m);
+    fin("patient.shank.com_m", patient.shank.com_m);
+    fin("patient.shank.inertia_com_kgm2", patient.shank.inertia_com_kgm2);
+    const auto leg = leg_parameters();
+    detail::relay_config_error({{"", "patient."}}, [&] { leg.validate(); });
+  }
+
+  void validate_trajectory() const {
+    if (trajectory.source == TrajectorySource::kCoefficients) {
+      for (const auto& [name, s] : {std::pair{"trajectory.hip", &trajectory.hip_deg},
+                                    std::pair{"trajectory.knee", &trajectory.knee_deg}}) {
+        const std::string p(name);
+        require_finite(p + ".a0_deg", s->a0);
+        for (int n = 0; n < kScenarioHarmonics; ++n) {
+          require_finite(detail::indexed(p + ".a_deg", n), s->a[static_cast<std::size_t>(n)]);
+          require_finite(detail::indexed(p + ".b_deg", n), s->b[static_cast<std::size_t>(n)]);
+        }
+      }
+    }
+    require_positive("trajectory.omega_rad_s", trajectory.omega_rad_s);
+    require_positive("trajectory.speed_factor", trajectory.speed_factor);
+    if (!(trajectory.speed_factor <= 10.0))
+      detail::throw_config_error("trajectory.speed_factor", trajectory.speed_factor,
+                                 "must be <= 10 (× nominal gait speed)");
+    detail::relay_config_error({{"trajectory.joint0.coefficients", "trajectory.hip"},
+                                {"trajectory.joint1.coefficients", "trajectory.knee"}},
+                               [&] { (void)joint_trajectory(); });
+  }
+
+  void validate_controller() const {
+    const auto& g = controller.rlc;
+    detail::relay_config_error({{"rlc.", "controller.rlc."}}, [&] { g.validate(); });
+    if (g.basis_size > kScenarioMaxBasisSize)
+      detail::throw_config_error("controller.rlc.basis_size", g.basis_size,
+                                 "must be <= " + std::to_string(kScenarioMaxBasisSize));
+    // Used only with the boundary-layer robust term, but kept sane so that
+    // switching `robust` is a one-word edit.
+    require_positive("controller.rlc.boundary_layer_rad_s", g.boundary_layer_rad_s);
+    if (controller.pd_source == PdGainSource::kExplicit)
+      detail::relay_config_error({{"pd.", "controller.pd."}}, [&] { controller.pd.validate(); });
+    else
+      detail::relay_config_error({{"pd.", "controller.rlc."}},
+                                 [&] { pd_gains_matching(g).validate(); });
+  }
+
+  void validate_disturbance() const {
+    (void)disturbance_model();
+    (void)measurement_noise();
+    if (disturbance.noise.seed >
+        static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      detail::throw_config_error("disturbance.noise.seed", disturbance.noise.seed,
+                                 "must be < 2^63 (a TOML integer)");
+  }
+
+  void validate_ropes() const {
+    if (ropes.hip_height_m) require_positive("ropes.hip_height_m", *ropes.hip_height_m);
+    require_positive("ropes.frame_width_m", ropes.frame.width_m);
+    for (int i = 0; i < 6; ++i)
+      if (ropes.ropes[static_cast<std::size_t>(i)].segment != LegSegment::kThigh &&
+          ropes.ropes[static_cast<std::size_t>(i)].segment != LegSegment::kShank)
+        detail::throw_config_error(
+            detail::indexed("ropes.rope", i) + ".segment",
+            static_cast<int>(ropes.ropes[static_cast<std::size_t>(i)].segment),
+            "must be thigh or shank");
+    (void)rope_geometry();
+    detail::relay_config_error({{"tension_limits.min_n", "ropes.tension_min_n"},
+                                {"tension_limits.max_n", "ropes.tension_max_n"}},
+                               [&] { ropes.tension.validate(); });
+  }
+
+  /// The limits, and the desired gait inside the range of motion (the
+  /// supervisor refuses it otherwise).
+  void validate_safety() const {
+    detail::relay_config_error(
+        {{"supervisor.position_limits.lower_rad", "safety.position_lower_rad"},
+         {"supervisor.position_limits.upper_rad", "safety.position_upper_rad"},
+         {"supervisor.period_s", "simulation.dt_s"},
+         {"tension_limits.min_n", "ropes.tension_min_n"},
+         {"tension_limits.max_n", "ropes.tension_max_n"},
+         {"supervisor.trajectory.joint", "trajectory.joint"},
+         {"supervisor.", "safety."}},
+        [&] {
+          const SafetySupervisor<double, 2, 6> supervisor(supervisor_config());
+          supervisor.check_trajectory(joint_trajectory());
+        });
+  }
+
+  void validate_transport() const {
+    const auto& c = transport.s7.client;
+    if (c.host.empty())
+      detail::throw_config_error("transport.s7.host", "\"\"",
+                                 "must name the PLC (IPv4 or host name)");
+    if (c.port == 0) detail::throw_config_error("transport.s7.port", c.port, "must be 1..65535");
+    require_in_range("transport.s7.rack", c.rack, 0, 7);
+    require_in_range("transport.s7.slot", c.slot, 0, 31);
+    require_in_range("transport.s7.connection_type", static_cast<int>(c.connection_type), 1, 3);
+    require_in_range("transport.s7.requested_pdu", int{c.requested_pdu}, int{s7::kMinPduLength},
+                     8192);
+    require_positive("transport.s7.connect_timeout_ms", c.connect_timeout.count());
+    require_positive("transport.s7.stale_reply_timeout_ms", c.stale_reply_timeout.count());
+    require_non_negative("transport.s7.reconnect_interval_ms", c.reconnect_interval.count());
+    const auto& t = transport.s7;
+    if (t.command_db < 1)
+      detail::throw_config_error("transport.s7.command_db", t.command_db,
+                                 "must be >= 1 (S7 data blocks are numbered from 1)");
+    if (t.feedback_db < 1)
+      detail::throw_config_error("transport.s7.feedback_db", t.feedback_db,
+                                 "must be >= 1 (S7 data blocks are numbered from 1)");
+    if (t.command_offset % 2 != 0)
+      detail::throw_config_error("transport.s7.command_offset", t.command_offset, "must be even");
+    if (t.feedback_offset % 2 != 0)
+      detail::throw_config_error("transport.s7.feedback_offset", t.feedback_offset, "must be even");
+  }
+
+  void validate_simulation() const {
+    require_positive("simulation.dt_s", simulation.dt_s);
+    if (simulation.cycles < 1)
+      detail::throw_config_error("simulation.cycles", simulation.cycles, "must be >= 1");
+    if (simulation.output_dir.empty())
+      detail::throw_config_error("simulation.output_dir", "\"\"", "must name a folder");
+    // A period longer than the controllers accept would make every step a fault.
+    if (simulation.dt_s > controller.rlc.max_dt_s)
+      detail::throw_config_error(
+          "simulation.dt_s", simulation.dt_s,
+          "exceeds controller.rlc.max_dt_s = " + std::to_string(controller.rlc.max_dt_s) +
+              " (every control period would be a fault)");
+    if (simulation.dt_s > pd_gains().max_dt_s)
+      detail::throw_config_error("simulation.dt_s", simulation.dt_s,
+                                 "exceeds the PD max_dt_s (every control period would be a fault)");
+  }
+};
+
+}  // namespace rlc

@@ -1,0 +1,441 @@
+// Scenario files: the shipped files load and resolve to the library's own
+// default objects, every scenario round-trips bit-exactly, each section builds
+// the library struct a hand formula predicts.
+#include "compare.hpp"
+
+#include <gtest/gtest.h>
+
+#include <rlc/scenario/toml.hpp>
+
+#include "alloc_counter.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <random>
+
+namespace {
+
+using namespace rlc;
+using rlc::test::same;
+const std::filesystem::path kDir = RLC_SCENARIO_DIR;
+
+/// A scenario with every variant away from its default and awkward doubles.
+Scenario kitchen_sink() {
+  Scenario s = Scenario::builtin_default();
+  s.description = "every variant \"non-default\"\twith escapes \\ and ünïcode";
+  s.patient.height_m = 1.6180339887498949;
+  s.patient.mass_kg = 57.5;
+  s.patient.thigh.mass_kg = 6.1;
+  s.patient.shank.com_m = 0.1 + 0.2;  // 0.30000000000000004
+  s.patient.gravity_m_s2 = 9.80665;
+  s.patient.stiffness_nm_rad << 4.9e-3, 0.0;
+  s.patient.neutral_angle_rad << -0.0, 1e-300;
+  s.patient.damping_nms_rad << 1.0 / 3.0, 2.0 / 7.0;
+  s.patient.end_of_range.enabled = true;
+  s.patient.end_of_range.lower_gain_nm << 1.5, 0.25;
+  s.trajectory.source = TrajectorySource::kCoefficients;
+  s.trajectory.hip_deg = FourierSeries<double, kScenarioHarmonics>{};
+  s.trajectory.hip_deg.a0 = -3.25;
+  s.trajectory.hip_deg.a[0] = 12.5;
+  s.trajectory.hip_deg.b[1] = -4.0 / 3.0;
+  s.trajectory.knee_deg = presets::paper_knee_deg<double>();
+  s.trajectory.knee_deg.b[7] = 5e-324;  // smallest subnormal
+  s.trajectory.omega_rad_s = 1.9;
+  s.trajectory.speed_factor = 0.75;
+  s.controller.type = ControllerType::kPd;
+  s.controller.rlc = presets::paper_table2<double, 2>();  // +inf bounds
+  s.controller.rlc.basis_size = 4;
+  s.controller.rlc.theta_per_function = {1.0, 2.5, 0.0, 1e6};
+  s.controller.rlc.robust = RobustTerm::kSign;
+  s.controller.rlc.l_max << 3.0, std::numeric_limits<double>::infinity(), 1.0, 0.5;
+  s.controller.rlc.l_initial << 0.5, 1e10, 0.0, 0.125;
+  s.controller.rlc.guidance = 0.9;
+  s.controller.rlc.freeze_learning_on_saturation = false;
+  s.controller.pd_source = PdGainSource::kExplicit;
+  s.controller.pd.kp << 31.0, 29.5;
+  s.controller.pd.kd << 19.0, 21.0;
+  s.controller.pd.tau_max_nm << 55.0, std::numeric_limits<double>::infinity();
+  s.disturbance.type = DisturbanceType::kSmooth;
+  s.disturbance.smooth.offset_nm << 3.0, -1.5;
+  s.disturbance.smooth.cos_nm.setZero();
+  s.disturbance.smooth.sin_nm.setZero();
+  s.disturbance.smooth.cos_nm(0, 0) = 1.25;
+  s.disturbance.smooth.sin_nm(1, 2) = -0.7;
+  s.disturbance.noise.position_sigma_rad << 1e-4, 2e-4;
+  s.disturbance.noise.velocity_sigma_rad_s << 1e-3, 0.0;
+  s.disturbance.noise.seed = 1234567890123ULL;
+  s.ropes.geometry = RopeGeometrySource::kExplicit;
+  const auto leg = s.leg_parameters();
+  s.ropes.ropes =
+      RopeGeometry<double, 6>::default_for(leg.thigh.length_m, leg.shank.length_m, 0.9).ropes;
+  s.ropes.ropes[1].anchor_m.x() += 0.01;
+  s.ropes.min_rope_length_m = 0.02;
+  s.ropes.tension.min_n << 10, 11, 12, 13, 14, 15;
+  s.ropes.tension.max_n.setConstant(380.0);
+  s.safety.position_limits.lower_rad << -0.6, -0.05;
+  s.safety.position_margin_rad << 0.03, 0.02;
+  s.safety.max_velocity_rad_s << 3.5, 5.5;
+  s.safety.max_torque_nm << 55.0, 35.0;
+  s.safety.max_stale_periods = 0;
+  s.safety.max_infeasible_periods = 100;
+  s.safety.check_plc_status = false;
+  s.transport.kind = TransportKind::kPlc;
+  s.transport.s7.client.host = "192.168.0.10";
+  s.transport.s7.client.port = 1102;
+  s.transport.s7.client.rack = 1;
+  s.transport.s7.client.slot = 2;
+  s.transport.s7.client.connection_type = s7::ConnectionType::kOP;
+  s.transport.s7.client.local_tsap = 0x1000;
+  s.transport.s7.client.requested_pdu = 960;
+  s.transport.s7.client.connect_timeout = std::chrono::milliseconds(1500);
+  s.transport.s7.client.stale_reply_timeout = std::chrono::milliseconds(250);
+  s.transport.s7.client.auto_reconnect = false;
+  s.transport.s7.client.reconnect_interval = std::chrono::milliseconds(0);
+  s.transport.s7.command_db = 7;
+  s.transport.s7.command_offset = 64;
+  s.transport.s7.feedback_db = 8;
+  s.transport.s7.feedback_offset = 2;
+  s.simulation.dt_s = 0.0005;
+  s.simulation.cycles = 3;
+  s.simulation.output_dir = "runs/kitchen sink";
+  s.validate();
+  return s;
+}
+
+/// Resolved → TOML → parsed must equal the original in every bit, and the
+/// text must be a fixed point of the round trip.
+void expect_round_trip(const Scenario& s, const std::string& name) {
+  const std::string text = to_toml(s);
+  const Scenario back = parse_scenario(text, name);
+  same(s, back, name);
+  EXPECT_EQ(to_toml(back), text) << name;
+}
+
+TEST(ScenarioFiles, EveryShippedScenarioLoadsAndRoundTrips) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kDir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = load_scenario(entry.path());
+    EXPECT_FALSE(s.description.empty());
+    expect_round_trip(s, entry.path().filename().string());
+  }
+  EXPECT_GE(files, 2);
+}
+
+TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
+  const Scenario s = load_scenario(kDir / "default.toml");
+  // Every object against the library's own constructors and presets.
+  const auto leg = LegParameters<double>::from_anthropometry(1.75, 70.0);
+  same(s.leg_parameters(), leg, "leg");
+  same(s.rlc_gains(), presets::tuned_default<double>(), "rlc");
+  same(s.pd_gains(), pd_gains_matching(presets::tuned_default<double>()), "pd");
+  EXPECT_EQ(s.controller.type, ControllerType::kRlc);
+  const auto gait = presets::paper_gait<double>();
+  const auto traj = s.joint_trajectory();
+  same(traj.omega_rad_s(), gait.omega_rad_s(), "omega");
+  for (int i = 0; i < 2; ++i) same(traj.joint(i), gait.joint(i), "joint" + std::to_string(i));
+  const PeriodicStepDisturbance<double> step;
+  const auto d = s.disturbance_model();
+  ASSERT_EQ(d.type(), DisturbanceType::kStep);
+  same(d.step().parameters().amplitude_nm, step.parameters().amplitude_nm, "step.amplitude");
+  same(d.step().parameters().duty_fraction, step.parameters().duty_fraction, "step.duty");
+  same(d.step().parameters().start_phase, step.parameters().start_phase, "step.start");
+  for (int k = 0; k <= 1000; ++k)
+    same(d(k / 1000.0), step(k / 1000.0), "D(" + std::to_string(k) + "/1000)");
+  EXPECT_FALSE(s.measurement_noise().enabled());
+  const SimulationSettings<double> sim;
+  const auto settings = s.simulation_settings();
+  same(settings.dt_s, sim.dt_s, "dt_s");
+  same(settings.cycles, sim.cycles, "cycles");
+  same(settings.speed_factor, sim.speed_factor, "speed_factor");
+  EXPECT_EQ(s.simulation.output_dir, "out");
+  same(s.rope_geometry(),
+       RopeGeometry<double, 6>::default_for(leg.thigh.length_m, leg.shank.length_m, 0.530 * 1.75),
+       "ropes");
+  same(s.tension_limits(), TensionLimits<double, 6>{}, "tension");
+  EXPECT_EQ(s.transport.kind, TransportKind::kStub);
+  same(s.s7_transport_config(), S7TransportConfig{}, "s7");
+  same(s.supervisor_config(), presets::leg_supervisor<double>(), "supervisor");
+  // And the whole scenario equals the built-in one.
+  same(s, Scenario::builtin_default(), "default.toml");
+}
+
+TEST(ScenarioFiles, PaperTable2TomlHasTheTable2GainsExactly) {
+  const Scenario s = load_scenario(kDir / "paper_table2.toml");
+  const auto g = s.rlc_gains();
+  same(g, presets::paper_table2<double, 2>(), "rlc");
+  // Table 2 itself, by hand: Λ = 1, K_p = 10, K_s = 20, N = 20, ψ = 2e-7, Θ = 5, sgn, no bounds.
+  EXPECT_EQ(g.lambda, Eigen::Vector2d(1, 1));
+  EXPECT_EQ(g.kp, Eigen::Vector2d(10, 10));
+  EXPECT_EQ(g.ks, Eigen::Vector2d(20, 20));
+  EXPECT_EQ(g.basis_size, 20);
+  EXPECT_EQ(g.psi, 2e-7);
+  EXPECT_EQ(g.theta, 5.0);
+  EXPECT_EQ(g.robust, RobustTerm::kSign);
+  EXPECT_TRUE(std::isinf(g.k_max_nm[0]) && std::isinf(g.l_max[3]) && std::isinf(g.tau_max_nm[1]));
+  // Matched PD of Table 2: K_p' = K_p + K_s Λ = 30, K_d = K_s = 20.
+  EXPECT_EQ(s.pd_gains().kp, Eigen::Vector2d(30, 30));
+  EXPECT_EQ(s.pd_gains().kd, Eigen::Vector2d(20, 20));
+  same(s, Scenario::paper_table2(), "paper_table2.toml");
+}
+
+TEST(ScenarioRoundTrip, BuiltinsAndEveryVariantAreBitExact) {
+  expect_round_trip(Scenario::builtin_default(), "builtin_default");
+  expect_round_trip(Scenario::paper_table2(), "paper_table2");
+  expect_round_trip(kitchen_sink(), "kitchen_sink");
+  Scenario none = Scenario::builtin_default();
+  none.disturbance.type = DisturbanceType::kNone;
+  none.patient.shank.inertia_com_kgm2 = 0.05;
+  none.ropes.hip_height_m = 0.95;
+  none.ropes.tension.min_n[5] = 0.0;
+  expect_round_trip(none, "none");
+}
+
+TEST(ScenarioRoundTrip, RandomDoublesReadBackBitExactly) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  Scenario s = Scenario::builtin_default();
+  s.trajectory.source = TrajectorySource::kCoefficients;
+  // Wide (finite) safety limits so that any finite gait is accepted.
+  s.safety.position_limits.lower_rad.setConstant(-1e300);
+  s.safety.position_limits.upper_rad.setConstant(1e300);
+  for (int trial = 0; trial < 40; ++trial) {
+    // Random finite bit patterns of moderate magnitude for the 17 coefficients of the hip.
+    auto& f = s.trajectory.hip_deg;
+    const auto draw = [&] {
+      for (;;) {
+        const double v = std::bit_cast<double>(bits(rng));
+        if (std::isfinite(v) && std::abs(v) < 1e250) return v;
+      }
+    };
+    f.a0 = draw();
+    for (int k = 0; k < kScenarioHarmonics; ++k) f.a[k] = draw(), f.b[k] = draw();
+    s.patient.neutral_angle_rad << draw(), draw();
+    const Scenario back = parse_scenario(to_toml(s), "random");
+    same(back.trajectory.hip_deg, f, "hip_deg");
+    same(back.patient.neutral_angle_rad, s.patient.neutral_angle_rad, "neutral");
+  }
+}
+
+TEST(ScenarioParse, MinimalFileTakesTheBuiltinDefaults) {
+  const Scenario s = parse_scenario(
+      "format_version = 1\n[patient]\nheight_m = 1.8\nmass_kg = 80  # an integer is a number\n",
+      "minimal.toml");
+  Scenario expected = Scenario::builtin_default();
+  expected.description.clear();
+  expected.patient.height_m = 1.8;
+  expected.patient.mass_kg = 80.0;
+  same(s, expected, "minimal");
+  // Winter's fractions by hand (reference/anthropometry.md): thigh 0.245 H, 0.100 M.
+  const auto leg = s.leg_parameters();
+  EXPECT_DOUBLE_EQ(leg.thigh.length_m, 0.245 * 1.8);
+  EXPECT_DOUBLE_EQ(leg.thigh.mass_kg, 0.100 * 80.0);
+  EXPECT_DOUBLE_EQ(leg.shank.mass_kg, 0.061 * 80.0);
+  // Default rope layout at the hip height 0.530 H.
+  EXPECT_DOUBLE_EQ(s.hip_height_m(), 0.530 * 1.8);
+}
+
+TEST(ScenarioParse, PresetBaseThenOverrides) {
+  const Scenario s = parse_scenario(R"(
+format_version = 1
+[patient]
+height_m = 1.75
+mass_kg = 70
+[controller]
+type = "rlc"
+[controller.rlc]
+preset = "paper_table2"
+theta = 7.5
+)",
+                                    "preset.toml");
+  RlcGains<double, 2> g = presets::paper_table2<double, 2>();
+  g.theta = 7.5;
+  same(s.rlc_gains(), g, "rlc");
+}
+
+TEST(ScenarioParse, SegmentOverridesReplaceOnlyTheirField) {
+  const Scenario s = parse_scenario(R"(
+format_version = 1
+[patient]
+height_m = 1.70
+mass_kg = 60.0
+[patient.thigh]
+mass_kg = 7.0
+[patient.shank]
+length_m = 0.40
+inertia_com_kgm2 = 0.06
+)",
+                                    "overrides.toml");
+  const auto leg = s.leg_parameters();
+  EXPECT_EQ(leg.thigh.mass_kg, 7.0);
+  EXPECT_DOUBLE_EQ(leg.thigh.length_m, 0.245 * 1.70);
+  EXPECT_DOUBLE_EQ(leg.thigh.com_m, 0.433 * 0.245 * 1.70);
+  EXPECT_EQ(leg.shank.length_m, 0.40);
+  EXPECT_EQ(leg.shank.inertia_com_kgm2, 0.06);
+  EXPECT_DOUBLE_EQ(leg.shank.mass_kg, 0.061 * 60.0);
+  // The ropes follow the overridden shank length.
+  EXPECT_EQ(s.rope_geometry().shank_length_m, 0.40);
+}
+
+TEST(ScenarioParse, CustomTrajectoryMatchesTheSeriesByHand) {
+  const Scenario s = parse_scenario(R"(
+format_version = 1
+[patient]
+height_m = 1.75
+mass_kg = 70
+[trajectory]
+preset = "custom"
+omega_rad_s = 2.0
+[trajectory.hip]
+a0_deg = 10.0
+a_deg = [20.0, 0.0, 5.0]
+b_deg = [-8.0]
+[trajectory.knee]
+a0_deg = 30
+a_deg = []
+b_deg = [0.0, 12.0]
+)",
+                                    "custom.toml");
+  const auto traj = s.joint_trajectory();
+  const double deg = std::numbers::pi / 180.0;
+  for (double t = 0.0; t < 4.0; t += 0.137) {
+    const double w = 2.0 * t;
+    const double hip = (10 + 20 * std::cos(w) + 5 * std::cos(3 * w) - 8 * std::sin(w)) * deg;
+    const double knee = (30 + 12 * std::sin(2 * w)) * deg;
+    const double dhip = (-20 * std::sin(w) - 15 * std::sin(3 * w) - 8 * std::cos(w)) * 2.0 * deg;
+    const auto p = traj.evaluate(t);
+    EXPECT_NEAR(p.position[0], hip, 1e-13);
+    EXPECT_NEAR(p.position[1], knee, 1e-13);
+    EXPECT_NEAR(p.velocity[0], dhip, 1e-12);
+  }
+}
+
+TEST(ScenarioParse, SmoothDisturbanceMatchesTheSeriesByHand) {
+  const Scenario s = parse_scenario(R"(
+format_version = 1
+[patient]
+height_m = 1.75
+mass_kg = 70
+[disturbance]
+type = "smooth"
+[disturbance.smooth]
+offset_nm = [3.0, -1.5]
+cos_nm = [[1.0, 0.5], [0.0]]
+sin_nm = [[], [0.0, 0.0, -2.0]]
+)",
+                                    "smooth.toml");
+  const auto d = s.disturbance_model();
+  for (double phi = -0.5; phi < 2.0; phi += 0.0371) {
+    const double x = 2 * std::numbers::pi * phi;
+    const auto v = d(phi);
+    EXPECT_NEAR(v[0], 3.0 + std::cos(x) + 0.5 * std::cos(2 * x), 1e-12);
+    EXPECT_NEAR(v[1], -1.5 - 2.0 * std::sin(3 * x), 1e-12);
+  }
+}
+
+TEST(ScenarioParse, NoneDisturbanceIsZeroAndNoiseIsOnWhenASigmaIs) {
+  const Scenario s = parse_scenario(R"(
+format_version = 1
+[patient]
+height_m = 1.75
+mass_kg = 70
+[disturbance]
+type = "none"
+[disturbance.noise]
+position_sigma_rad = [0.001, 0]
+seed = 9
+)",
+                                    "none.toml");
+  const auto d = s.disturbance_model();
+  for (double phi = 0; phi < 1; phi += 0.1) EXPECT_EQ(d(phi), Eigen::Vector2d::Zero());
+  auto noise = s.measurement_noise();
+  EXPECT_TRUE(noise.enabled());
+  EXPECT_EQ(noise.parameters().seed, 9u);
+}
+
+TEST(ScenarioParse, ExplicitRopesAndPlcTransport) {
+  const auto leg = LegParameters<double>::from_anthropometry(1.75, 70.0);
+  const auto g = RopeGeometry<double, 6>::default_for(leg.thigh.length_m, leg.shank.length_m, 0.93);
+  std::string text =
+      "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70\n"
+      "[ropes]\ngeometry = \"explicit\"\ntension_max_n = [400, 400, 390, 400, 400, 300]\n";
+  for (const auto& r : g.ropes)
+    text += "[[ropes.rope]]\nanchor_m = [" + std::to_string(r.anchor_m.x()) + ", " +
+            std::to_string(r.anchor_m.y()) + "]\nsegment = \"" +
+            (r.segment == LegSegment::kThigh ? "thigh" : "shank") +
+            "\"\nalong_m = " + std::to_string(r.along_m) +
+            "\nacross_m = " + std::to_string(r.across_m) + "\n";
+  text += "[transport]\nkind = \"plc\"\n[transport.s7]\nhost = \"10.0.0.2\"\nrack = 0\nslot = 2\n";
+  const Scenario s = parse_scenario(text, "explicit.toml");
+  const auto geo = s.rope_geometry();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(geo.ropes[i].anchor_m.x(), g.ropes[i].anchor_m.x(), 1e-6);
+    EXPECT_NEAR(geo.ropes[i].along_m, g.ropes[i].along_m, 1e-6);
+    EXPECT_EQ(geo.ropes[i].segment, g.ropes[i].segment);
+  }
+  EXPECT_EQ(s.tension_limits().max_n[2], 390.0);
+  EXPECT_EQ(s.tension_limits().min_n, (Eigen::Matrix<double, 6, 1>::Constant(10.0)));
+  EXPECT_EQ(s.transport.kind, TransportKind::kPlc);
+  EXPECT_EQ(s.s7_transport_config().client.host, "10.0.0.2");
+  EXPECT_EQ(s.s7_transport_config().client.slot, 2);
+  EXPECT_EQ(s.s7_transport_config().client.port, 102);  // default kept
+}
+
+TEST(ScenarioValidate, InCodeErrorsNameTheScenarioKeyPath) {
+  const auto message = [](auto edit) {
+    Scenario s = Scenario::builtin_default();
+    edit(s);
+    try {
+      s.validate();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](Scenario& s) { s.controller.rlc.kp[1] = -1; }).find("controller.rlc.kp[1]"),
+            std::string::npos);
+  EXPECT_NE(message([](Scenario& s) { s.patient.mass_kg = 500; }).find("patient.mass_kg"),
+            std::string::npos);
+  EXPECT_NE(
+      message([](Scenario& s) { s.ropes.tension.min_n[3] = -1; }).find("ropes.tension_min_n[3]"),
+      std::string::npos);
+  EXPECT_NE(message([](Scenario& s) {
+              s.disturbance.step.duty_fraction = 2;
+            }).find("disturbance.step.duty_fraction"),
+            std::string::npos);
+  EXPECT_NE(message([](Scenario& s) { s.ropes.hip_height_m = 2.5; }).find("ropes.hip_height_m"),
+            std::string::npos);
+  EXPECT_EQ(message([](Scenario&) {}), "no error");
+}
+
+TEST(ScenarioFiles, MissingFileIsAScenarioError) {
+  try {
+    (void)load_scenario(kDir / "does_not_exist.toml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("does_not_exist.toml"), std::string::npos);
+    EXPECT_EQ(e.line(), 0);
+  }
+}
+
+TEST(ScenarioDisturbanceModel, EvaluationDoesNotAllocate) {
+  Scenario s = kitchen_sink();
+  for (auto type : {DisturbanceType::kNone, DisturbanceType::kStep, DisturbanceType::kSmooth}) {
+    s.disturbance.type = type;
+    const auto d = s.disturbance_model();
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    rlc::test::AllocationCounter counter;
+    for (int k = 0; k < 10000; ++k) sum += d(k * 1e-3);
+    EXPECT_EQ(counter.count(), 0u);
+    EXPECT_TRUE(sum.allFinite());
+  }
+  static_assert(noexcept(std::declval<const ScenarioDisturbance&>()(0.5)));
+}
+
+}  // namespace
