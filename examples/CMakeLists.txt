@@ -1,5 +1,12 @@
 # Examples: the library's front door. Each is one short file.
 find_package(nlohmann_json 3 REQUIRED)
+# Scenario files (--scenario FILE, rlc/scenario/toml.hpp): toml++ (Debian libtomlplusplus-dev).
+find_package(tomlplusplus 3 QUIET)
+if(NOT TARGET tomlplusplus::tomlplusplus)
+  find_path(RLC_TOMLPLUSPLUS_INCLUDE_DIR toml++/toml.h REQUIRED)
+  add_library(tomlplusplus::tomlplusplus INTERFACE IMPORTED)
+  target_include_directories(tomlplusplus::tomlplusplus INTERFACE ${RLC_TOMLPLUSPLUS_INCLUDE_DIR})
+endif()
 
 # rlc_add_example(<name> SOURCES a.cpp ... [LIBS lib ...])
 function(rlc_add_example name)
@@ -11,7 +18,10 @@ function(rlc_add_example name)
 endfunction()
 
 rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp)
-rlc_add_example(paper_reproduction SOURCES paper_reproduction.cpp LIBS nlohmann_json::nlohmann_json)
-rlc_add_example(patient_sweep SOURCES patient_sweep.cpp LIBS nlohmann_json::nlohmann_json)
-rlc_add_example(rope_tensions SOURCES rope_tensions.cpp LIBS nlohmann_json::nlohmann_json)
+rlc_add_example(paper_reproduction SOURCES paper_reproduction.cpp
+                LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+rlc_add_example(patient_sweep SOURCES patient_sweep.cpp
+                LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+rlc_add_example(rope_tensions SOURCES rope_tensions.cpp
+                LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 rlc_add_example(plc_loop SOURCES plc_loop.cpp LIBS nlohmann_json::nlohmann_json)

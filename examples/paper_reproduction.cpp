@@ -1,8 +1,14 @@
 // The paper's Section 5: RLC vs PD on the simulated 2-DOF leg under the
 // periodic step disturbance (Figs. 10 and 11). Prints a per-cycle table and
-// writes summary.json, trace.csv and cycles.csv to --out; the plots come from
-// examples/plots/tracking_error.gp (scripts/reproduce.sh runs both).
+// writes summary.json, trace.csv, cycles.csv and scenario.toml to --out; the
+// plots come from examples/plots/tracking_error.gp (scripts/reproduce.sh runs
+// both). Everything it simulates comes from one scenario (--scenario FILE, or
+// the built-in default); the flags override the file's values. summary.json
+// records the resolved scenario as TOML text (key scenario.toml, the same
+// text as the file scenario.toml), so `paper_reproduction --scenario out/scenario.toml`
+// repeats a run exactly.
 #include <rlc/rlc.hpp>
+#include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
 #include "common/report.hpp"
@@ -14,64 +20,97 @@ using namespace rlc;
 using rlc::examples::json;
 
 int main(int argc, char** argv) try {
-  const examples::Flags flags(argc, argv,
-                              {{"--cycles", "gait cycles to simulate (default 20)"},
-                               {"--out", "output folder (default out)"},
-                               {"--preset", "default | paper (Table 2 exactly)"},
-                               {"--height-m", "patient height, 1.0-2.5 m (default 1.75)"},
-                               {"--mass-kg", "patient mass, 20-200 kg (default 70)"}});
+  const examples::Flags flags(
+      argc, argv,
+      {{"--scenario", "scenario file (TOML, e.g. examples/scenarios/default.toml)"},
+       {"--cycles", "gait cycles to simulate (default: the scenario's, built-in 20)"},
+       {"--out", "output folder (default: the scenario's, built-in out)"},
+       {"--preset", "default | paper (Table 2 exactly): replaces the scenario's RLC gains"},
+       {"--height-m", "patient height, 1.0-2.5 m (built-in 1.75)"},
+       {"--mass-kg", "patient mass, 20-200 kg (built-in 70)"}});
   if (flags.help()) {
     flags.print_usage("paper_reproduction", "RLC vs PD on the simulated leg (paper Sec. 5)");
     return 0;
   }
-  const int cycles = flags.integer("--cycles", 20, 1, 100000);
-  const std::string out_dir = flags.text("--out", "out");
-  const std::string preset = flags.text("--preset", "default");
-  if (preset != "default" && preset != "paper")
-    throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
-  const double height_m = flags.number("--height-m", 1.75, 1.0, 2.5);
-  const double mass_kg = flags.number("--mass-kg", 70.0, 20.0, 200.0);
+  // The scenario, then the flags on top of it.
+  const bool from_file = flags.has("--scenario");
+  const std::string scenario_source = from_file ? flags.text("--scenario", "") : "builtin";
+  Scenario scenario = from_file ? load_scenario(scenario_source) : Scenario::builtin_default();
+  scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
+  scenario.simulation.output_dir = flags.text("--out", scenario.simulation.output_dir);
+  const std::string preset = flags.text("--preset", from_file ? "scenario" : "default");
+  if (flags.has("--preset")) {
+    if (preset != "default" && preset != "paper")
+      throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
+    scenario.controller.rlc =
+        preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
+  }
+  scenario.patient.height_m = flags.number("--height-m", scenario.patient.height_m, 1.0, 2.5);
+  scenario.patient.mass_kg = flags.number("--mass-kg", scenario.patient.mass_kg, 20.0, 200.0);
+  scenario.validate();
+  const int cycles = scenario.simulation.cycles;
+  const std::string out_dir = scenario.simulation.output_dir;
 
-  // The plant, the gait and the disturbance of the default scenario (DESIGN.md §5).
-  const auto leg_params = LegParameters<double>::from_anthropometry(height_m, mass_kg);
+  // The plant, the gait and the disturbance (default: DESIGN.md §5).
+  const auto leg_params = scenario.leg_parameters();
   const LegModel<double> leg(leg_params);
-  const auto gait = presets::paper_gait<double>();
-  const PeriodicStepDisturbance<double> disturbance;
+  const auto gait = scenario.joint_trajectory();
+  const auto disturbance = scenario.disturbance_model();
 
-  // RLC and the PD with exactly RLC's linear feedback (pd_gains_matching).
-  const auto rlc_gains =
-      preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
+  // RLC and the PD baseline (default: exactly RLC's linear feedback, pd_gains_matching).
+  const auto rlc_gains = scenario.rlc_gains();
+  const auto pd_gains = scenario.pd_gains();
   using Gait = decltype(gait);
   RepetitiveLearningController<double, 2, Gait> rlc(gait, rlc_gains);
-  PdController<double, 2, Gait> pd(gait, pd_gains_matching(rlc_gains));
+  PdController<double, 2, Gait> pd(gait, pd_gains);
 
-  SimulationSettings<double> settings;
-  settings.cycles = cycles;
-  const auto periods = static_cast<std::size_t>(cycles * gait.period_s() / settings.dt_s) + 2;
+  const auto settings = scenario.simulation_settings();
+  const auto periods =
+      static_cast<std::size_t>(cycles * gait.period_s() / settings.dt_s / settings.speed_factor) +
+      2;
+  // Sensor noise (off unless the scenario sets a σ): the same sequence for both runs.
+  auto pd_noise = scenario.measurement_noise(), rlc_noise = scenario.measurement_noise();
+  const bool noisy = pd_noise.enabled();
   examples::TraceRecorder pd_trace(periods), rlc_trace(periods);
-  const auto pd_result = simulate(leg, pd, gait, disturbance, settings, nullptr, pd_trace);
-  const auto rlc_result = simulate(leg, rlc, gait, disturbance, settings, nullptr, rlc_trace);
+  const auto pd_result =
+      simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr, pd_trace);
+  const auto rlc_result =
+      simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr, rlc_trace);
   examples::print_cycle_table(pd_result, rlc_result);
 
   std::filesystem::create_directories(out_dir);
+  const std::string scenario_toml = to_toml(scenario);
+  json disturbance_json = {{"type", disturbance.type() == DisturbanceType::kStep ? "periodic_step"
+                                    : disturbance.type() == DisturbanceType::kSmooth ? "smooth"
+                                                                                     : "none"}};
+  if (disturbance.type() == DisturbanceType::kStep) {
+    const auto& p = disturbance.step().parameters();
+    disturbance_json["amplitude_nm"] = examples::to_json_array(p.amplitude_nm);
+    disturbance_json["duty_fraction"] = p.duty_fraction;
+    disturbance_json["start_phase"] = p.start_phase;
+  }
   const json summary = {
       {"period_s", gait.period_s()},
       {"controllers",
        {{"pd", examples::to_json(pd_result)}, {"rlc", examples::to_json(rlc_result)}}},
       {"parameters",
        {{"preset", preset},
-        {"patient", {{"height_m", height_m}, {"mass_kg", mass_kg}}},
+        {"patient",
+         {{"height_m", scenario.patient.height_m}, {"mass_kg", scenario.patient.mass_kg}}},
         {"leg", examples::to_json(leg_params)},
-        {"trajectory", {{"name", "paper eqs. (1)-(2)"}, {"omega_rad_s", gait.omega_rad_s()}}},
-        {"disturbance",
-         {{"type", "periodic_step"},
-          {"amplitude_nm", examples::to_json_array(disturbance.parameters().amplitude_nm)},
-          {"duty_fraction", disturbance.parameters().duty_fraction},
-          {"start_phase", disturbance.parameters().start_phase}}},
+        {"trajectory",
+         {{"name", scenario.trajectory.source == TrajectorySource::kPaper ? "paper eqs. (1)-(2)"
+                                                                          : "custom"},
+          {"omega_rad_s", gait.omega_rad_s()},
+          {"speed_factor", settings.speed_factor}}},
+        {"disturbance", disturbance_json},
+        {"measurement_noise", noisy},
         {"rlc", examples::to_json(rlc_gains)},
-        {"pd", examples::to_json(pd_gains_matching(rlc_gains))},
-        {"simulation", {{"dt_s", settings.dt_s}, {"cycles", cycles}, {"integrator", "rk4"}}}}}};
+        {"pd", examples::to_json(pd_gains)},
+        {"simulation", {{"dt_s", settings.dt_s}, {"cycles", cycles}, {"integrator", "rk4"}}}}},
+      {"scenario", {{"source", scenario_source}, {"toml", scenario_toml}}}};
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << '\n';
+  std::ofstream(out_dir + "/scenario.toml") << scenario_toml;
 
   std::ofstream trace(out_dir + "/trace.csv");
   trace.precision(10);
@@ -98,7 +137,7 @@ int main(int argc, char** argv) try {
     table << c + 1 << ',' << rad_to_deg(p[0]) << ',' << rad_to_deg(p[1]) << ',' << rad_to_deg(r[0])
           << ',' << rad_to_deg(r[1]) << '\n';
   }
-  std::printf("wrote %s/summary.json, trace.csv, cycles.csv\n", out_dir.c_str());
+  std::printf("wrote %s/summary.json, trace.csv, cycles.csv, scenario.toml\n", out_dir.c_str());
   return (pd_result.diverged || rlc_result.diverged) ? 1 : 0;
 } catch (const rlc::examples::UsageError& e) {
   std::fprintf(stderr, "paper_reproduction: %s (see --help)\n", e.message.c_str());

@@ -1,6 +1,9 @@
 // One set of gains, every patient the robot takes (paper Table 1: 1.6–1.9 m,
 // 35–80 kg): final-cycle position RMS of RLC vs PD on each simulated leg.
+// Everything but the patient's height and mass comes from one scenario
+// (--scenario FILE, or the built-in default); the flags override the file.
 #include <rlc/rlc.hpp>
+#include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
 #include "common/report.hpp"
@@ -8,27 +11,37 @@
 using namespace rlc;
 
 int main(int argc, char** argv) try {
-  const examples::Flags flags(argc, argv,
-                              {{"--cycles", "gait cycles per patient (default 20)"},
-                               {"--preset", "default | paper"},
-                               {"--json", "(switch) print one JSON object instead of the table"}});
+  const examples::Flags flags(
+      argc, argv,
+      {{"--scenario", "scenario file (TOML); its patient height and mass are swept over"},
+       {"--cycles", "gait cycles per patient (default: the scenario's, built-in 20)"},
+       {"--preset", "default | paper: replaces the scenario's RLC gains"},
+       {"--json", "(switch) print one JSON object instead of the table"}});
   if (flags.help()) {
     flags.print_usage("patient_sweep", "RLC vs PD over the robot's patient range");
     return 0;
   }
-  const int cycles = flags.integer("--cycles", 20, 1, 100000);
-  const std::string preset = flags.text("--preset", "default");
-  if (preset != "default" && preset != "paper")
-    throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
+  const bool from_file = flags.has("--scenario");
+  Scenario scenario =
+      from_file ? load_scenario(flags.text("--scenario", "")) : Scenario::builtin_default();
+  scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
+  const std::string preset = flags.text("--preset", from_file ? "scenario" : "default");
+  if (flags.has("--preset")) {
+    if (preset != "default" && preset != "paper")
+      throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
+    scenario.controller.rlc =
+        preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
+  }
+  scenario.validate();
   const bool as_json = flags.has("--json");
+  const int cycles = scenario.simulation.cycles;
 
-  const auto gait = presets::paper_gait<double>();
+  const auto gait = scenario.joint_trajectory();
   using Gait = decltype(gait);
-  const PeriodicStepDisturbance<double> disturbance;
-  const auto gains =
-      preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
-  SimulationSettings<double> settings;
-  settings.cycles = cycles;
+  const auto disturbance = scenario.disturbance_model();
+  const auto gains = scenario.rlc_gains();
+  const auto pd_gains = scenario.pd_gains();
+  const auto settings = scenario.simulation_settings();
 
   examples::json patients = examples::json::array();
   if (!as_json)
@@ -36,11 +49,20 @@ int main(int argc, char** argv) try {
                 "RLC final RMS [deg]", "RLC/PD");
   for (double height_m : {1.6, 1.75, 1.9}) {
     for (double mass_kg : {35.0, 57.5, 80.0}) {
-      const LegModel<double> leg(LegParameters<double>::from_anthropometry(height_m, mass_kg));
+      Scenario patient = scenario;
+      patient.patient.height_m = height_m;
+      patient.patient.mass_kg = mass_kg;
+      const LegModel<double> leg(patient.leg_parameters());
       RepetitiveLearningController<double, 2, Gait> rlc(gait, gains);
-      PdController<double, 2, Gait> pd(gait, pd_gains_matching(gains));
-      const auto p = simulate(leg, pd, gait, disturbance, settings).cycles.back().pos_rms_rad;
-      const auto r = simulate(leg, rlc, gait, disturbance, settings).cycles.back().pos_rms_rad;
+      PdController<double, 2, Gait> pd(gait, pd_gains);
+      auto pd_noise = scenario.measurement_noise(), rlc_noise = scenario.measurement_noise();
+      const bool noisy = pd_noise.enabled();
+      const auto p = simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr)
+                         .cycles.back()
+                         .pos_rms_rad;
+      const auto r = simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr)
+                         .cycles.back()
+                         .pos_rms_rad;
       const Eigen::Vector2d ratio = r.cwiseQuotient(p);
       patients.push_back({{"height_m", height_m},
                           {"mass_kg", mass_kg},
@@ -56,11 +78,15 @@ int main(int argc, char** argv) try {
     std::printf("%s\n", examples::json{{"preset", preset},
                                        {"cycles", cycles},
                                        {"rlc", examples::to_json(gains)},
-                                       {"patients", patients}}
+                                       {"patients", patients},
+                                       {"scenario_toml", to_toml(scenario)}}
                             .dump(2)
                             .c_str());
   return 0;
 } catch (const rlc::examples::UsageError& e) {
   std::fprintf(stderr, "patient_sweep: %s (see --help)\n", e.message.c_str());
+  return 2;
+} catch (const rlc::ConfigError& e) {
+  std::fprintf(stderr, "patient_sweep: %s\n", e.what());
   return 2;
 }

@@ -29,3 +29,13 @@ rlc_add_test(test_examples SOURCES test_examples.cpp LABELS examples
              LIBS nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED example_runs)
 target_compile_definitions(test_examples PRIVATE RLC_EXAMPLE_RUNS="${out}")
 file(MAKE_DIRECTORY ${out})
+
+# Scenario files (issue 10): re-run from the scenario recorded in summary.json,
+# default.toml = the built-in default. Runs the examples itself.
+rlc_add_test(test_scenario_rerun SOURCES test_scenario_rerun.cpp LABELS examples
+             LIBS nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED example_runs)
+target_compile_definitions(test_scenario_rerun PRIVATE RLC_EXAMPLE_RUNS="${out}"
+  RLC_PAPER_REPRODUCTION="$<TARGET_FILE:paper_reproduction>"
+  RLC_PATIENT_SWEEP="$<TARGET_FILE:patient_sweep>"
+  RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
+add_dependencies(test_scenario_rerun paper_reproduction patient_sweep)
