@@ -25,3 +25,18 @@ rlc_add_example(patient_sweep SOURCES patient_sweep.cpp
 rlc_add_example(rope_tensions SOURCES rope_tensions.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 rlc_add_example(plc_loop SOURCES plc_loop.cpp LIBS nlohmann_json::nlohmann_json)
+
+# Optional: RLC on a MuJoCo plant (Debian libmujoco-dev). Debian's 2.2.2 target
+# lists a non-existent /usr/include/libqhull_r/; keep only existing include dirs.
+find_package(mujoco QUIET)
+if(TARGET mujoco::mujoco)
+  get_target_property(_mj_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(_mj_inc_ok "")
+  foreach(_dir IN LISTS _mj_inc)
+    if(EXISTS "${_dir}")
+      list(APPEND _mj_inc_ok "${_dir}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
+  rlc_add_example(mujoco_plant SOURCES mujoco_plant.cpp LIBS mujoco::mujoco)
+endif()

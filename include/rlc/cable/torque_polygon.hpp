@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 namespace rlc {
 namespace detail {
@@ -170,7 +171,10 @@ bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
     // f(μ) = Σ s_i clamp(μ s_i, ±h_i) is odd and non-decreasing; solve f(μ) = |S|.
     int idx[Ropes];
     for (int c = 0; c < nc; ++c) idx[c] = c;
-    std::sort(idx, idx + nc, [&](int x, int y) { return brk[x] < brk[y]; });
+    // Insertion sort by breakpoint (nc ≤ Ropes). A plain loop: GCC 12 -O2 with
+    // ASan reports a false -Warray-bounds inside std::sort here.
+    for (int c = 1; c < nc; ++c)
+      for (int d = c; d > 0 && brk[idx[d]] < brk[idx[d - 1]]; --d) std::swap(idx[d], idx[d - 1]);
     const Scalar target = std::abs(total);
     Scalar slope = 0;
     for (int c = 0; c < nc; ++c) slope += s[c] * s[c];
