@@ -3,8 +3,11 @@
 // solves the six tensions with the bounded solver and, for comparison, with
 // the paper's pseudo-inverse. Prints per-rope min/max and writes
 // tensions.csv (plot: examples/plots/tensions.gp); --json prints one object.
+// The scenario (--scenario FILE, or the built-in default) gives everything
+// simulated, the rope geometry and the tension bounds; the flags override it.
 #include <rlc/cable/cable.hpp>
 #include <rlc/rlc.hpp>
+#include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
 #include "common/report.hpp"
@@ -16,7 +19,8 @@ using namespace rlc;
 
 int main(int argc, char** argv) try {
   const examples::Flags flags(argc, argv,
-                              {{"--cycles", "gait cycles to simulate (default 20)"},
+                              {{"--scenario", "scenario file (TOML); the flags override it"},
+                               {"--cycles", "gait cycles to simulate (default 20)"},
                                {"--out", "output folder (default out)"},
                                {"--height-m", "patient height, 1.0-2.5 m (default 1.75)"},
                                {"--mass-kg", "patient mass, 20-200 kg (default 70)"},
@@ -27,27 +31,36 @@ int main(int argc, char** argv) try {
     flags.print_usage("rope_tensions", "bounded rope tensions over the last gait cycle");
     return 0;
   }
-  const int cycles = flags.integer("--cycles", 20, 1, 100000);
-  const std::string out_dir = flags.text("--out", "out");
-  const double height_m = flags.number("--height-m", 1.75, 1.0, 2.5);
-  const double mass_kg = flags.number("--mass-kg", 70.0, 20.0, 200.0);
-  const auto limits = TensionLimits<double>::common(flags.number("--t-min-n", 10.0, 0.0, 1e4),
-                                                    flags.number("--t-max-n", 400.0, 0.0, 1e4));
+  Scenario sc = flags.has("--scenario") ? load_scenario(flags.text("--scenario", ""))
+                                        : Scenario::builtin_default();
+  sc.simulation.cycles = flags.integer("--cycles", sc.simulation.cycles, 1, 100000);
+  sc.simulation.output_dir = flags.text("--out", sc.simulation.output_dir);
+  sc.patient.height_m = flags.number("--height-m", sc.patient.height_m, 1.0, 2.5);
+  sc.patient.mass_kg = flags.number("--mass-kg", sc.patient.mass_kg, 20.0, 200.0);
+  if (flags.has("--t-min-n"))
+    sc.ropes.tension.min_n.setConstant(flags.number("--t-min-n", 10.0, 0.0, 1e4));
+  if (flags.has("--t-max-n"))
+    sc.ropes.tension.max_n.setConstant(flags.number("--t-max-n", 400.0, 0.0, 1e4));
+  sc.validate();
+  const int cycles = sc.simulation.cycles;
+  const std::string out_dir = sc.simulation.output_dir;
+  const auto limits = sc.tension_limits();
   const bool as_json = flags.has("--json");
 
-  // The default scenario, as in paper_reproduction.
-  const auto leg_params = LegParameters<double>::from_anthropometry(height_m, mass_kg);
+  // The scenario's simulation, as in paper_reproduction (default: DESIGN.md §5).
+  const auto leg_params = sc.leg_parameters();
   const LegModel<double> leg(leg_params);
-  const auto gait = presets::paper_gait<double>();
-  RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait,
-                                                              presets::tuned_default<double>());
-  SimulationSettings<double> settings;
-  settings.cycles = cycles;
-  examples::TraceRecorder trace(static_cast<std::size_t>(cycles * gait.period_s() * 1000) + 2);
-  simulate(leg, rlc, gait, PeriodicStepDisturbance<double>{}, settings, nullptr, trace);
+  const auto gait = sc.joint_trajectory();
+  RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait, sc.rlc_gains());
+  const auto settings = sc.simulation_settings();
+  auto noise = sc.measurement_noise();
+  examples::TraceRecorder trace(
+      static_cast<std::size_t>(cycles * gait.period_s() / settings.dt_s / settings.speed_factor) +
+      2);
+  simulate(leg, rlc, gait, sc.disturbance_model(), settings, noise.enabled() ? &noise : nullptr,
+           trace);
 
-  const auto ropes = RopeGeometry<double>::default_for(leg_params.thigh.length_m,
-                                                       leg_params.shank.length_m, 0.530 * height_m);
+  const auto ropes = sc.rope_geometry();
   const BoundedTensionSolver<double> bounded(limits);
   const PseudoInverseTensionSolver<double> pinv;
 
