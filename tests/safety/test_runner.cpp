@@ -50,7 +50,9 @@ TEST(FixedRateRunner, MeanPeriodMatchesTheRequestAt1kHz) {
   EXPECT_EQ(st.requested_period_ns, 1e6);
   // 199 wake-to-wake intervals; absolute deadlines keep the mean on 1 ms
   // unless deadlines were skipped.
-  EXPECT_NEAR(st.mean_period_ns, 1e6, 0.25e6) << st.summary();
+  // Skipped deadlines (a loaded machine) lengthen the run by whole periods.
+  const double expected_mean = (199.0 + double(st.missed_deadlines)) / 199.0 * 1e6;
+  EXPECT_NEAR(st.mean_period_ns, expected_mean, 0.25e6) << st.summary();
   EXPECT_LE(st.min_period_ns, st.mean_period_ns);
   EXPECT_GE(st.max_period_ns, st.mean_period_ns);
   EXPECT_GE(st.stddev_period_ns, 0.0);

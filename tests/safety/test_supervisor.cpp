@@ -101,7 +101,7 @@ TYPED_TEST(SupervisorTyped, NonFiniteFeedbackLatchesAtOnce) {
 TYPED_TEST(SupervisorTyped, RangeOfMotionWithRuntimeMargin) {
   using S = TypeParam;
   const auto c = rlc::presets::leg_supervisor<S>();
-  const double margin_deg = 2.0;  // documented default
+  const double margin_deg = 5.0;  // documented default
   // {joint, angle just inside, angle just outside} in degrees.
   const double cases[4][3] = {{0, -30 - margin_deg + 0.05, -30 - margin_deg - 0.05},
                               {0, 120 + margin_deg - 0.05, 120 + margin_deg + 0.05},
@@ -132,11 +132,11 @@ TYPED_TEST(SupervisorTyped, TighterPatientLimitsApply) {
   c.position_limits.upper_rad[1] = deg<S>(60);  // this patient's knee: 60° at most
   Sup<S> s(c);
   auto f = sample<S>(0);
-  f.position_rad[1] = deg<S>(63);
+  f.position_rad[1] = deg<S>(66);
   f.desired_position_rad = f.position_rad;
   EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPositionLimit);
-  EXPECT_NEAR(s.fault().limit, deg<S>(62), 1e-5);  // 60° + 2° margin
+  EXPECT_NEAR(s.fault().limit, deg<S>(65), 1e-5);  // 60° + 5° margin
 }
 
 TYPED_TEST(SupervisorTyped, VelocityLimit) {

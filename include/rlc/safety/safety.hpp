@@ -1,5 +1,5 @@
 // Component header: safety supervisor, soft start/stop, fixed-rate loop
-// runner and learned-profile files (issue 7).
+// runner, rate-limited speed changes and learned-profile files (issue 7).
 #pragma once
 
 #include "rlc/safety/crc32.hpp"
@@ -9,4 +9,5 @@
 #include "rlc/safety/loop_supervisor.hpp"
 #include "rlc/safety/safety_supervisor.hpp"
 #include "rlc/safety/soft_start.hpp"
+#include "rlc/safety/speed_ramp.hpp"
 #include "rlc/safety/supervisor_config.hpp"

@@ -23,11 +23,13 @@ namespace rlc {
 ///    flexion (slight hyperextension) at φ ≈ 0.93; a 0.1° tolerance accepts
 ///    that fitted-data artefact and nothing a clinician would call a
 ///    hyperextension. A trajectory beyond it is refused (ConfigError).
-///  - `position_margin_rad` (default 2° per joint) applies to the MEASURED
-///    angles every period: tracking error and sensor noise (σ = 0.1° gives 5σ
-///    excursions of 0.5° over a long session) must not trip the limit while
-///    the reference itself sits on it. 2° of knee hyperextension is well inside
-///    the passive range of a healthy knee (~5°).
+///  - `position_margin_rad` (default 5° per joint) applies to the MEASURED
+///    angles every period: tracking error and sensor noise must not trip the
+///    limit while the reference itself sits on it — an untrained controller's
+///    first gait cycle misses the knee's 0° by up to ~4° in the default
+///    scenario, σ = 0.1° noise adds ~0.5° at 5σ. 5° of knee hyperextension is
+///    within the passive range of a healthy knee (5–10°); tighten it per
+///    patient together with the limits.
 template <typename Scalar, int Dof, int Ropes = 6>
 struct SupervisorConfig {
   using Vector = Eigen::Matrix<Scalar, Dof, 1>;
@@ -35,7 +37,7 @@ struct SupervisorConfig {
   Scalar period_s{Scalar(0.001)};  ///< control period (s), > 0 (for the jump check)
   JointLimits<Scalar, Dof> position_limits{Vector::Constant(-kPi<Scalar>),
                                            Vector::Constant(kPi<Scalar>)};  ///< rad
-  Vector position_margin_rad = Vector::Constant(deg_to_rad(Scalar(2)));     ///< ≥ 0
+  Vector position_margin_rad = Vector::Constant(deg_to_rad(Scalar(5)));     ///< ≥ 0
   Scalar trajectory_tolerance_rad{deg_to_rad(Scalar(0.1))};                 ///< ≥ 0
   Vector max_velocity_rad_s = Vector::Constant(Scalar(5));                  ///< > 0
   /// |θ_k − θ_prev| ≤ max_velocity·Δt + max_position_jump_rad between fresh samples
