@@ -15,3 +15,9 @@ rlc_add_test(test_scenario SOURCES test_scenario.cpp test_scenario_errors.cpp LA
              LIBS tomlplusplus::tomlplusplus)
 target_compile_definitions(test_scenario PRIVATE
   RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
+
+# Regenerates examples/scenarios/{default,paper_table2}.toml from the built-in
+# scenarios (run it when a library default changes; not a test).
+add_executable(write_builtin_scenarios EXCLUDE_FROM_ALL write_builtin_scenarios.cpp)
+target_link_libraries(write_builtin_scenarios PRIVATE rlc::rlc rlc_project_options
+                      tomlplusplus::tomlplusplus)

@@ -128,7 +128,13 @@ TEST(ScenarioFiles, EveryShippedScenarioLoadsAndRoundTrips) {
   EXPECT_GE(files, 2);
 }
 
+constexpr const char* kRegenerate =
+    "after a change of a library default, regenerate the shipped files: cmake --build <build> "
+    "--target write_builtin_scenarios && <build>/tests/scenario/write_builtin_scenarios "
+    "examples/scenarios";
+
 TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
+  SCOPED_TRACE(kRegenerate);
   const Scenario s = load_scenario(kDir / "default.toml");
   // Every object against the library's own constructors and presets.
   const auto leg = LegParameters<double>::from_anthropometry(1.75, 70.0);
@@ -167,6 +173,7 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
 }
 
 TEST(ScenarioFiles, PaperTable2TomlHasTheTable2GainsExactly) {
+  SCOPED_TRACE(kRegenerate);
   const Scenario s = load_scenario(kDir / "paper_table2.toml");
   const auto g = s.rlc_gains();
   same(g, presets::paper_table2<double, 2>(), "rlc");
