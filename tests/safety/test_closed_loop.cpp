@@ -288,11 +288,11 @@ SoftRun soft_run(bool hard_start) {
   LegBench bench(gait.omega_rad_s());
   bench.set_state(rest, Eigen::Vector2d::Zero());
   SoftRun out;
-  const auto k_bits = [&] {
-    const auto& k = c.disturbance_learner().coefficients();
-    return std::vector<double>(k.data(), k.data() + k.size());
-  };
-  std::vector<double> k_at_start;
+  // (Eigen copies, not std::vector(ptr, ptr): GCC 12 -O2 warns falsely,
+  // -Wfree-nonheap-object, on the latter here.)
+  using K = Eigen::Matrix<double, 2, Eigen::Dynamic>;
+  const auto k_bits = [&]() -> K { return c.disturbance_learner().coefficients(); };
+  K k_at_start;
   const std::size_t periods = 14000;  // 0.5 rest, 3 ramp, 6 walk, 3 ramp, 1.5 rest (s)
   for (std::size_t n = 0; n < periods; ++n) {
     if (n == 500) {
@@ -331,16 +331,16 @@ SoftRun soft_run(bool hard_start) {
     tr.advance(bench.dt());
     if (before == rlc::GaitMode::kStarting && tr.mode() == rlc::GaitMode::kWalking) {
       out.walking = n + 1;
-      if (k_bits() != k_at_start) out.k_frozen_in_ramps = false;
+      if (!(k_bits().array() == k_at_start.array()).all()) out.k_frozen_in_ramps = false;
     }
     if (before == rlc::GaitMode::kStopping && tr.mode() == rlc::GaitMode::kResting)
       out.resting = n + 1;
     if (n + 1 == 9500) {
-      out.k_learned_walking = k_bits() != k_at_start;
+      out.k_learned_walking = !(k_bits().array() == k_at_start.array()).all();
       k_at_start = k_bits();
     }
   }
-  if (k_bits() != k_at_start) out.k_frozen_in_ramps = false;
+  if (!(k_bits().array() == k_at_start.array()).all()) out.k_frozen_in_ramps = false;
   if (hard_start) out.walking = out.start;
   return out;
 }
