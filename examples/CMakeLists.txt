@@ -24,7 +24,8 @@ rlc_add_example(patient_sweep SOURCES patient_sweep.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 rlc_add_example(rope_tensions SOURCES rope_tensions.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
-rlc_add_example(plc_loop SOURCES plc_loop.cpp LIBS nlohmann_json::nlohmann_json)
+rlc_add_example(plc_loop SOURCES plc_loop.cpp
+                LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 
 # Optional: RLC on a MuJoCo plant (Debian libmujoco-dev). Debian's 2.2.2 target
 # lists a non-existent /usr/include/libqhull_r/; keep only existing include dirs.

@@ -5,10 +5,14 @@
 // times. With --plc HOST: a real S7 PLC in real time (sleep_until pacing).
 // Prints per-cycle tracking (RMS of measured θ − θ_e) and loop statistics.
 // Exit code 0; 1 when some period needed the safe output (or the connect
-// failed); 2 for bad flags.
+// failed); 2 for bad flags. Patient, gait, controller (controller.type: rlc or
+// pd), disturbance, ropes, tension bounds, transport and dt come from one
+// scenario (--scenario FILE, or the built-in default); the flags override it
+// (a scenario with transport.kind = "plc" runs the real PLC without --plc).
 #include <rlc/cable/cable.hpp>
 #include <rlc/loop/loop.hpp>
 #include <rlc/rlc.hpp>
+#include <rlc/scenario/toml.hpp>
 #include <rlc/transport/simulated_plc.hpp>
 
 #include "common/cli.hpp"
@@ -92,7 +96,8 @@ void run(Loop& loop, const Gait& gait, int cycles, bool realtime, RunResult& out
 int main(int argc, char** argv) try {
   const examples::Flags flags(
       argc, argv,
-      {{"--cycles", "gait cycles (default 20)"},
+      {{"--scenario", "scenario file (TOML); the flags override it"},
+       {"--cycles", "gait cycles (default 20)"},
        {"--json", "(switch) print one JSON object instead of the text report"},
        {"--plc", "HOST: run against a real S7 PLC in real time (default: SimulatedPlc)"},
        {"--port", "ISO-on-TCP port (default 102)"},
@@ -104,45 +109,77 @@ int main(int argc, char** argv) try {
     flags.print_usage("plc_loop", "RLC + tension solver through the S7 data blocks");
     return 0;
   }
-  const int cycles = flags.integer("--cycles", 20, 1, 100000);
+  Scenario sc = flags.has("--scenario") ? load_scenario(flags.text("--scenario", ""))
+                                        : Scenario::builtin_default();
+  sc.simulation.cycles = flags.integer("--cycles", sc.simulation.cycles, 1, 100000);
   const bool as_json = flags.has("--json");
-  S7TransportConfig s7;
-  s7.client.host = flags.text("--plc", "");
-  s7.client.port = static_cast<std::uint16_t>(flags.integer("--port", 102, 1, 65535));
-  s7.client.rack = flags.integer("--rack", 0, 0, 7);
-  s7.client.slot = flags.integer("--slot", 1, 0, 31);
-  s7.command_db = static_cast<std::uint16_t>(flags.integer("--db-command", 100, 1, 65535));
-  s7.feedback_db = static_cast<std::uint16_t>(flags.integer("--db-feedback", 101, 1, 65535));
-  const bool real = flags.has("--plc");
+  auto& s7c = sc.transport.s7;
+  if (flags.has("--plc")) {
+    sc.transport.kind = TransportKind::kPlc;
+    s7c.client.host = flags.text("--plc", "");
+  }
+  s7c.client.port = static_cast<std::uint16_t>(flags.integer("--port", s7c.client.port, 1, 65535));
+  s7c.client.rack = flags.integer("--rack", s7c.client.rack, 0, 7);
+  s7c.client.slot = flags.integer("--slot", s7c.client.slot, 0, 31);
+  s7c.command_db =
+      static_cast<std::uint16_t>(flags.integer("--db-command", s7c.command_db, 1, 65535));
+  s7c.feedback_db =
+      static_cast<std::uint16_t>(flags.integer("--db-feedback", s7c.feedback_db, 1, 65535));
+  sc.validate();
+  const int cycles = sc.simulation.cycles;
+  const bool real = sc.transport.kind == TransportKind::kPlc;
+  const S7TransportConfig s7 = sc.s7_transport_config();
 
-  // The default scenario (DESIGN.md §5): 1.75 m / 70 kg, paper gait, tuned RLC.
-  const auto gait = presets::paper_gait<double>();
-  const auto leg = LegParameters<double>::default_scenario();
-  const auto geometry = winter_rope_geometry(leg);
-  RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait,
-                                                              presets::tuned_default<double>());
-  const BoundedTensionSolver<double> solver;  // [10, 400] N
-  RunResult result(static_cast<std::size_t>(cycles * gait.period_s() * 1000) + 16);
-  if (real) {
-    S7Transport plc(s7);
-    if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
-        st != TransportStatus::kOk) {
-      std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7.client.host.c_str(),
-                   unsigned(s7.client.port), std::string(to_string(st)).c_str());
-      return 1;
+  // The scenario (default DESIGN.md §5: 1.75 m / 70 kg, paper gait, tuned RLC).
+  const auto gait = sc.joint_trajectory();
+  const auto leg = sc.leg_parameters();
+  const auto geometry = sc.rope_geometry();
+  const BoundedTensionSolver<double> solver(sc.tension_limits());  // default [10, 400] N
+  ControlLoopConfig<double> loop_config;
+  loop_config.dt_s = sc.simulation.dt_s;
+  loop_config.speed_factor = sc.trajectory.speed_factor;
+  loop_config.max_speed_factor = std::max(2.0, sc.trajectory.speed_factor);
+  loop_config.tension_limits = sc.tension_limits();
+  RunResult result(static_cast<std::size_t>(cycles * gait.period_s() / sc.simulation.dt_s /
+                                            sc.trajectory.speed_factor) +
+                   16);
+  // Runs `controller` (RLC or PD) through the ropes against the PLC or the stub.
+  const auto run_with = [&](auto& controller) -> bool {
+    if (real) {
+      S7Transport plc(s7);
+      if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
+          st != TransportStatus::kOk) {
+        std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7.client.host.c_str(),
+                     unsigned(s7.client.port), std::string(to_string(st)).c_str());
+        return false;
+      }
+      ControlLoop loop(controller, solver, plc, geometry, loop_config);
+      run(loop, gait, cycles, true, result);
+    } else {
+      SimulatedPlcConfig<double> cfg;
+      cfg.leg = leg;
+      cfg.geometry = geometry;
+      cfg.period_s = sc.simulation.dt_s;
+      cfg.omega_rad_s = gait.omega_rad_s();
+      cfg.speed_factor = sc.trajectory.speed_factor;
+      cfg.preload_n = sc.tension_limits().min_n.minCoeff();
+      cfg.max_tension_n = sc.tension_limits().max_n.maxCoeff();
+      cfg.initial_position_rad = gait.at_phase(0.0, sc.trajectory.speed_factor).position;
+      cfg.initial_velocity_rad_s = gait.at_phase(0.0, sc.trajectory.speed_factor).velocity;
+      cfg.noise = sc.disturbance.noise;
+      SimulatedPlc<double, ScenarioDisturbance> plc(cfg, sc.disturbance_model());
+      ControlLoop loop(controller, solver, plc, geometry, loop_config);
+      run(loop, gait, cycles, false, result);
     }
-    ControlLoop loop(rlc, solver, plc, geometry);
-    run(loop, gait, cycles, true, result);
+    return true;
+  };
+  using Gait = decltype(gait);
+  if (sc.controller.type == ControllerType::kPd) {
+    PdController<double, 2, Gait> pd(gait, sc.pd_gains());
+    if (!run_with(pd)) return 1;
   } else {
-    SimulatedPlcConfig<double> cfg;
-    cfg.leg = leg;
-    cfg.geometry = geometry;
-    cfg.omega_rad_s = gait.omega_rad_s();
-    cfg.initial_position_rad = gait.at_phase(0.0, 1.0).position;
-    cfg.initial_velocity_rad_s = gait.at_phase(0.0, 1.0).velocity;
-    SimulatedPlc<double> plc(cfg);
-    ControlLoop loop(rlc, solver, plc, geometry);
-    run(loop, gait, cycles, false, result);
+    RepetitiveLearningController<double, 2, Gait> rlc(gait, sc.rlc_gains());
+    if (!run_with(rlc)) return 1;
   }
 
   const auto step = result.step_us.summary(), compute = result.compute_us.summary();
@@ -154,7 +191,8 @@ int main(int argc, char** argv) try {
     const json out = {
         {"transport", real ? "s7" : "simulated"},
         {"timing", real ? "real_time" : "simulated_time"},
-        {"dt_s", 0.001},
+        {"dt_s", sc.simulation.dt_s},
+        {"controller", sc.controller.type == ControllerType::kPd ? "pd" : "rlc"},
         {"cycles", cyc},
         {"tension_n", {{"min", result.tension_min}, {"max", result.tension_max}}},
         {"limits_n", {{"min", solver.limits().min_n[0]}, {"max", solver.limits().max_n[0]}}},
@@ -170,9 +208,10 @@ int main(int argc, char** argv) try {
           {"jitter_us", real ? to_json(jit) : json(nullptr)}}}};
     std::printf("%s\n", out.dump(2).c_str());
   } else {
-    std::printf("plc_loop: %s, %d gait cycles, %llu periods of 1 ms\n\n",
-                real ? "real S7 PLC, real time" : "SimulatedPlc, simulated time", cycles,
-                static_cast<unsigned long long>(result.periods));
+    std::printf("plc_loop: %s, %s, %d gait cycles, %llu periods of %g ms\n\n",
+                real ? "real S7 PLC, real time" : "SimulatedPlc, simulated time",
+                sc.controller.type == ControllerType::kPd ? "PD" : "RLC", cycles,
+                static_cast<unsigned long long>(result.periods), sc.simulation.dt_s * 1e3);
     std::printf("%5s | %11s %11s   pos RMS [deg]\n", "cycle", "hip", "knee");
     for (std::size_t c = 0; c < result.cycle_rms.size(); ++c)
       std::printf("%5zu | %11.5f %11.5f\n", c + 1, rad_to_deg(result.cycle_rms[c][0]),

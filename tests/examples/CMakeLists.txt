@@ -37,5 +37,6 @@ rlc_add_test(test_scenario_rerun SOURCES test_scenario_rerun.cpp LABELS examples
 target_compile_definitions(test_scenario_rerun PRIVATE RLC_EXAMPLE_RUNS="${out}"
   RLC_PAPER_REPRODUCTION="$<TARGET_FILE:paper_reproduction>"
   RLC_PATIENT_SWEEP="$<TARGET_FILE:patient_sweep>"
+  RLC_PLC_LOOP="$<TARGET_FILE:plc_loop>"
   RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
-add_dependencies(test_scenario_rerun paper_reproduction patient_sweep)
+add_dependencies(test_scenario_rerun paper_reproduction patient_sweep plc_loop)

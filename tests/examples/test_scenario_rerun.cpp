@@ -19,6 +19,7 @@ using nlohmann::json;
 const std::string kRuns = RLC_EXAMPLE_RUNS;
 const std::string kPaperReproduction = RLC_PAPER_REPRODUCTION;
 const std::string kPatientSweep = RLC_PATIENT_SWEEP;
+const std::string kPlcLoop = RLC_PLC_LOOP;
 const std::string kScenarios = RLC_SCENARIO_DIR;
 
 std::string read_text(const std::string& path) {
@@ -29,7 +30,9 @@ std::string read_text(const std::string& path) {
   return os.str();
 }
 
-json load(const std::string& path) { return json::parse(read_text(path)); }
+json load(const std::string& path) {
+  return json::parse(read_text(path));
+}
 
 /// Runs a command line through the shell; returns its exit status.
 int run(const std::string& command) {
@@ -37,7 +40,9 @@ int run(const std::string& command) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) {
+  return "'" + s + "'";
+}
 
 int reproduce(const std::string& args, const std::string& out) {
   return run(quoted(kPaperReproduction) + " " + args + " --out " + quoted(out) + " > /dev/null");
@@ -92,8 +97,8 @@ TEST(ScenarioRerun, FlagsOverrideTheFile) {
   // Table 2 from the file, 3 cycles from the flag: the first 3 cycles of the
   // 20-cycle --preset paper run (same start, deterministic).
   const std::string dir = kRuns + "/scenario_paper_3";
-  ASSERT_EQ(reproduce("--scenario " + quoted(kScenarios + "/paper_table2.toml") + " --cycles 3", dir),
-            0);
+  ASSERT_EQ(
+      reproduce("--scenario " + quoted(kScenarios + "/paper_table2.toml") + " --cycles 3", dir), 0);
   const json short_run = load(dir + "/summary.json"), full = load(kRuns + "/paper/summary.json");
   for (const char* c : {"pd", "rlc"}) {
     const auto& cycles = short_run["controllers"][c]["cycles"];
@@ -113,6 +118,31 @@ TEST(ScenarioRerun, PatientSweepWithDefaultTomlMatchesTheBuiltin) {
   const json a = load(out), b = load(kRuns + "/sweep.json");
   EXPECT_TRUE(a["patients"] == b["patients"]);
   EXPECT_TRUE(a["rlc"] == b["rlc"]);
+}
+
+TEST(ScenarioRerun, PlcLoopWithDefaultTomlMatchesTheBuiltin) {
+  const std::string a = kRuns + "/plc_loop_builtin.json", b = kRuns + "/plc_loop_scenario.json";
+  ASSERT_EQ(run(quoted(kPlcLoop) + " --cycles 2 --json > " + quoted(a)), 0);
+  ASSERT_EQ(run(quoted(kPlcLoop) + " --cycles 2 --json --scenario " +
+                quoted(kScenarios + "/default.toml") + " > " + quoted(b)),
+            0);
+  const json ja = load(a), jb = load(b);
+  EXPECT_TRUE(ja["cycles"] == jb["cycles"]);
+  EXPECT_TRUE(ja["tension_n"] == jb["tension_n"]);
+  EXPECT_EQ(ja["statistics"]["periods"], jb["statistics"]["periods"]);
+  // The scenario's controller.type selects the controller: PD differs from RLC.
+  const std::string pd_file = kRuns + "/plc_loop_pd.toml", c = kRuns + "/plc_loop_pd.json";
+  std::string text = read_text(kScenarios + "/default.toml");
+  const std::size_t at = text.find("type = \"rlc\"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "type = \"pd\" ");
+  std::ofstream(pd_file) << text;
+  ASSERT_EQ(run(quoted(kPlcLoop) + " --cycles 2 --json --scenario " + quoted(pd_file) + " > " +
+                quoted(c)),
+            0);
+  const json jc = load(c);
+  EXPECT_EQ(jc["controller"], "pd");
+  EXPECT_FALSE(jc["cycles"] == ja["cycles"]);
 }
 
 TEST(ScenarioRerun, BadScenarioFileIsRefusedWithItsLocation) {
