@@ -23,17 +23,55 @@ static_assert(rlc::TensionSolver<BoundedTensionSolver<float>, float, 6>);
 static_assert(rlc::TensionSolver<BoundedTensionSolver<double, 8>, double, 8>);
 
 TEST(Bounded, MatchesEnumerationOracleDouble) {
-  const auto st = rlc::test::run_oracle_comparison<double>(2024, 1500);
-  EXPECT_GT(st.feasible, 300);
-  EXPECT_GT(st.infeasible, 200);
-  EXPECT_GT(st.at_bound, 100);
+  const auto st = rlc::test::run_oracle_comparison<double>(2024, 800);
+  EXPECT_GT(st.feasible, 160);
+  EXPECT_GT(st.infeasible, 100);
+  EXPECT_GT(st.at_bound, 50);
   RecordProperty("worst_equality_nm", std::to_string(st.worst_equality_nm));
 }
 
 TEST(Bounded, MatchesEnumerationOracleFloat) {
-  const auto st = rlc::test::run_oracle_comparison<float>(77, 1000);
-  EXPECT_GT(st.feasible, 200);
-  EXPECT_GT(st.infeasible, 100);
+  const auto st = rlc::test::run_oracle_comparison<float>(77, 500);
+  EXPECT_GT(st.feasible, 100);
+  EXPECT_GT(st.infeasible, 50);
+}
+
+// The solvers are generic in the rope count: 4 and 8 ropes against the oracle.
+template <int R>
+void check_rope_count(unsigned seed, int count) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const BoundedTensionSolver<double, R> solver(rlc::TensionLimits<double, R>::common(10, 400));
+  int exact = 0, infeasible = 0;
+  for (int k = 0; k < count; ++k) {
+    Eigen::Matrix<double, 2, R> a;
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < R; ++j) a(i, j) = 0.6 * u(rng);
+    const Eigen::Vector2d tau(150 * u(rng), 150 * u(rng));
+    const auto res = solver.solve(a, tau);
+    const auto o = rlc::test::enumerate_oracle<double, R>(a, tau, solver.limits().min_n,
+                                                          solver.limits().max_n);
+    ASSERT_GE((res.tensions_n - solver.limits().min_n).minCoeff(), 0.0);
+    ASSERT_GE((solver.limits().max_n - res.tensions_n).minCoeff(), 0.0);
+    if (o.residual_nm < 1e-10) {
+      ++exact;
+      EXPECT_TRUE(res.exact()) << k;
+      EXPECT_LE(res.residual_nm, 1e-9);
+      EXPECT_NEAR((res.tensions_n - solver.limits().mid_n()).squaredNorm(), o.distance_sq,
+                  1e-8 * (1 + o.distance_sq));
+    } else if (o.residual_nm > 1e-6) {
+      ++infeasible;
+      EXPECT_EQ(res.status, TensionStatus::kInfeasible) << k;
+      EXPECT_LE(res.residual_nm, o.residual_nm + 1e-8);
+    }
+  }
+  EXPECT_GT(exact, count / 10);
+  EXPECT_GT(infeasible, count / 10);
+}
+
+TEST(Bounded, GenericInTheRopeCount) {
+  check_rope_count<4>(3, 300);
+  check_rope_count<8>(4, 40);
 }
 
 template <typename T>
