@@ -58,15 +58,7 @@ class LegModel {
   bool viscous_enabled() const noexcept { return viscous_on_; }
 
   /// M(θ), kg·m², symmetric positive definite.
-  Matrix2 mass_matrix(const Vector2& q) const noexcept {
-    const Scalar hc = h_ * std::cos(q[1]);
-    Matrix2 m;
-    m(0, 0) = a_ + b_ + Scalar(2) * hc;
-    m(0, 1) = -(b_ + hc);
-    m(1, 0) = m(0, 1);
-    m(1, 1) = b_;
-    return m;
-  }
+  Matrix2 mass_matrix(const Vector2& q) const noexcept { return mass_matrix(trig(q)); }
 
   /// C(θ, θ̇) from the Christoffel symbols of M: Ṁ − 2C is skew-symmetric.
   Matrix2 coriolis_matrix(const Vector2& q, const Vector2& dq) const noexcept {
@@ -80,10 +72,7 @@ class LegModel {
   }
 
   /// G(θ) = ∂U_g/∂θ, N·m.
-  Vector2 gravity(const Vector2& q) const noexcept {
-    const Scalar s12 = std::sin(q[0] - q[1]);
-    return Vector2(g1_ * std::sin(q[0]) + g2_ * s12, -g2_ * s12);
-  }
+  Vector2 gravity(const Vector2& q) const noexcept { return gravity(trig(q)); }
 
   /// E(θ) = ∂U_e/∂θ, N·m: linear stiffness about neutral plus the optional
   /// end-of-range terms. Zero when the elastic term is switched off.
@@ -115,15 +104,15 @@ class LegModel {
   }
 
   /// C θ̇ + G + E + V, N·m.
-  Vector2 bias(const Vector2& q, const Vector2& dq) const noexcept {
-    return coriolis_matrix(q, dq) * dq + gravity(q) + elastic(q) + viscous(dq);
-  }
+  Vector2 bias(const Vector2& q, const Vector2& dq) const noexcept { return bias(trig(q), q, dq); }
 
   /// θ̈ solving M θ̈ = τ − C θ̇ − G − E − V, rad/s². Pass τ − D to include a
-  /// disturbance. 2×2 solve by the adjugate (M is SPD by construction).
+  /// disturbance. 2×2 solve by the adjugate (M is SPD by construction). One
+  /// sin/cos pair per joint serves M, C and G.
   Vector2 forward_dynamics(const Vector2& q, const Vector2& dq, const Vector2& tau) const noexcept {
-    const Matrix2 m = mass_matrix(q);
-    const Vector2 r = tau - bias(q, dq);
+    const Trig t = trig(q);
+    const Matrix2 m = mass_matrix(t);
+    const Vector2 r = tau - bias(t, q, dq);
     const Scalar det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
     return Vector2(m(1, 1) * r[0] - m(0, 1) * r[1], m(0, 0) * r[1] - m(1, 0) * r[0]) / det;
   }
@@ -225,6 +214,41 @@ class LegModel {
   }
 
  private:
+  // sin and cos of both joint angles, and sin(q_hip − q_knee) from them.
+  struct Trig {
+    Scalar s1, c1, s2, c2, s12;
+  };
+  static Trig trig(const Vector2& q) noexcept {
+    Trig t;
+    t.s1 = std::sin(q[0]);
+    t.c1 = std::cos(q[0]);
+    t.s2 = std::sin(q[1]);
+    t.c2 = std::cos(q[1]);
+    t.s12 = t.s1 * t.c2 - t.c1 * t.s2;
+    return t;
+  }
+
+  Matrix2 mass_matrix(const Trig& t) const noexcept {
+    const Scalar hc = h_ * t.c2;
+    Matrix2 m;
+    m(0, 0) = a_ + b_ + Scalar(2) * hc;
+    m(0, 1) = -(b_ + hc);
+    m(1, 0) = m(0, 1);
+    m(1, 1) = b_;
+    return m;
+  }
+
+  Vector2 gravity(const Trig& t) const noexcept {
+    return Vector2(g1_ * t.s1 + g2_ * t.s12, -g2_ * t.s12);
+  }
+
+  // C θ̇ + G + E + V with C θ̇ = h sin q_knee [−q̇_knee(2q̇_hip − q̇_knee), q̇_hip²].
+  Vector2 bias(const Trig& t, const Vector2& q, const Vector2& dq) const noexcept {
+    const Scalar s = h_ * t.s2;
+    const Vector2 cdq(-s * dq[1] * (Scalar(2) * dq[0] - dq[1]), s * dq[0] * dq[0]);
+    return cdq + gravity(t) + elastic(q) + viscous(dq);
+  }
+
   // exp(x), continued linearly above kEndOfRangeMaxExponent (C¹).
   static Scalar exp_c1(Scalar x) noexcept {
     constexpr Scalar xm = kEndOfRangeMaxExponent;

@@ -42,6 +42,7 @@ class JointTrajectory {
       require_each("trajectory.joint" + std::to_string(i) + ".coefficients", v,
                    [](const std::string& f, Scalar x) { require_finite(f, x); });
     }
+    tabulate();
   }
 
   Scalar omega_rad_s() const noexcept { return omega_rad_s_; }
@@ -61,19 +62,48 @@ class JointTrajectory {
   }
 
  private:
+  // cos(n x), sin(n x) for n = 1..H once, by angle addition, shared by all
+  // joints; then value and derivatives as small matrix–vector products with
+  // coefficient tables scaled by n, n², n³ at construction.
   Point at_angle(Scalar x, Scalar rate) const noexcept {
+    using std::cos;
+    using std::sin;
+    Harmonics c, s;
+    c[0] = cos(x);
+    s[0] = sin(x);
+    for (int k = 1; k < Order; ++k) {
+      c[k] = c[k - 1] * c[0] - s[k - 1] * s[0];
+      s[k] = s[k - 1] * c[0] + c[k - 1] * s[0];
+    }
     Point p;
     const Scalar r2 = rate * rate;
-    for (int i = 0; i < Dof; ++i) {
-      const auto s = series_[static_cast<std::size_t>(i)].sample(x);
-      p.position[i] = s.value;
-      p.velocity[i] = s.d1 * rate;
-      p.acceleration[i] = s.d2 * r2;
-      p.jerk[i] = s.d3 * r2 * rate;
-    }
+    p.position = a0_ + a_[0] * c + b_[0] * s;
+    p.velocity = rate * (b_[1] * c - a_[1] * s);
+    p.acceleration = -r2 * (a_[2] * c + b_[2] * s);
+    p.jerk = (r2 * rate) * (a_[3] * s - b_[3] * c);
     return p;
   }
 
+  // a_[m](i, k) = a_{k+1} of joint i times (k+1)^m; likewise b_.
+  void tabulate() noexcept {
+    for (int i = 0; i < Dof; ++i) {
+      const Series& f = series_[static_cast<std::size_t>(i)];
+      a0_[i] = f.a0;
+      for (int k = 0; k < Order; ++k) {
+        Scalar scale(1);
+        for (int m = 0; m < 4; ++m) {
+          a_[m](i, k) = f.a[k] * scale;
+          b_[m](i, k) = f.b[k] * scale;
+          scale *= Scalar(k + 1);
+        }
+      }
+    }
+  }
+
+  using Harmonics = Eigen::Matrix<Scalar, Order, 1>;
+  using Table = Eigen::Matrix<Scalar, Dof, Order>;
+  Eigen::Matrix<Scalar, Dof, 1> a0_;
+  std::array<Table, 4> a_, b_;
   std::array<Series, Dof> series_;
   Scalar omega_rad_s_;
 };
