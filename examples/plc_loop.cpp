@@ -135,11 +135,7 @@ int main(int argc, char** argv) try {
   const auto leg = sc.leg_parameters();
   const auto geometry = sc.rope_geometry();
   const BoundedTensionSolver<double> solver(sc.tension_limits());  // default [10, 400] N
-  ControlLoopConfig<double> loop_config;
-  loop_config.dt_s = sc.simulation.dt_s;
-  loop_config.speed_factor = sc.trajectory.speed_factor;
-  loop_config.max_speed_factor = std::max(2.0, sc.trajectory.speed_factor);
-  loop_config.tension_limits = sc.tension_limits();
+  const auto loop_config = sc.control_loop_config();  // dt, speed, [loop], tension bounds
   RunResult result(static_cast<std::size_t>(cycles * gait.period_s() / sc.simulation.dt_s /
                                             sc.trajectory.speed_factor) +
                    16);

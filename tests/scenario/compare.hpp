@@ -160,6 +160,18 @@ inline void same(const SupervisorConfig<double, 2, 6>& a, const SupervisorConfig
   same(a.check_plc_status, b.check_plc_status, w + ".check_plc_status");
 }
 
+inline void same(const ControlLoopConfig<double>& a, const ControlLoopConfig<double>& b,
+                 const std::string& w) {
+  same(a.dt_s, b.dt_s, w + ".dt_s");
+  same(a.speed_factor, b.speed_factor, w + ".speed_factor");
+  same(a.max_speed_factor, b.max_speed_factor, w + ".max_speed_factor");
+  same(a.start_phase, b.start_phase, w + ".start_phase");
+  same(a.io_timeout.count(), b.io_timeout.count(), w + ".io_timeout");
+  same(a.max_sequence_lag, b.max_sequence_lag, w + ".max_sequence_lag");
+  same(a.safe_on_infeasible, b.safe_on_infeasible, w + ".safe_on_infeasible");
+  same(a.tension_limits, b.tension_limits, w + ".tension_limits");
+}
+
 inline void same(const S7TransportConfig& a, const S7TransportConfig& b, const std::string& w) {
   same(a.client.host, b.client.host, w + ".host");
   same(a.client.port, b.client.port, w + ".port");
@@ -250,6 +262,11 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(sa.max_write_failures, sb.max_write_failures, w + ".safety.max_write_failures");
   same(sa.max_infeasible_periods, sb.max_infeasible_periods, w + ".safety.max_infeasible");
   same(sa.check_plc_status, sb.check_plc_status, w + ".safety.check_plc_status");
+
+  same(a.loop.max_speed_factor, b.loop.max_speed_factor, w + ".loop.max_speed_factor");
+  same(a.loop.io_timeout_us, b.loop.io_timeout_us, w + ".loop.io_timeout_us");
+  same(a.loop.max_sequence_lag, b.loop.max_sequence_lag, w + ".loop.max_sequence_lag");
+  same(a.loop.safe_on_infeasible, b.loop.safe_on_infeasible, w + ".loop.safe_on_infeasible");
 
   same(a.transport.kind, b.transport.kind, w + ".transport.kind");
   same(a.transport.s7, b.transport.s7, w + ".transport.s7");

@@ -83,6 +83,10 @@ Scenario kitchen_sink() {
   s.safety.max_stale_periods = 0;
   s.safety.max_infeasible_periods = 100;
   s.safety.check_plc_status = false;
+  s.loop.max_speed_factor = 1.5;
+  s.loop.io_timeout_us = 750;
+  s.loop.max_sequence_lag = 1;
+  s.loop.safe_on_infeasible = true;
   s.transport.kind = TransportKind::kPlc;
   s.transport.s7.client.host = "192.168.0.10";
   s.transport.s7.client.port = 1102;
@@ -168,6 +172,7 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   EXPECT_EQ(s.transport.kind, TransportKind::kStub);
   same(s.s7_transport_config(), S7TransportConfig{}, "s7");
   same(s.supervisor_config(), presets::leg_supervisor<double>(), "supervisor");
+  same(s.control_loop_config(), ControlLoopConfig<double>{}, "loop");
   // And the whole scenario equals the built-in one.
   same(s, Scenario::builtin_default(), "default.toml");
 }

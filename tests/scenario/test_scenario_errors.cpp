@@ -157,6 +157,12 @@ const std::vector<BadFile>& bad_files() {
        "safety.position_lower_rad[0]", "must be below the upper limit", "position_lower_rad"},
       {"safety_zero_velocity_limit", kPatient + "[safety]\nmax_velocity_rad_s = [4.0, 0.0]\n",
        "safety.max_velocity_rad_s[1]", "must be > 0", "max_velocity_rad_s"},
+      {"negative_sequence_lag", kPatient + "[loop]\nmax_sequence_lag = -1\n",
+       "loop.max_sequence_lag", "must be >= 0", "max_sequence_lag"},
+      {"speed_above_loop_maximum",
+       kPatient +
+           "[trajectory]\npreset = \"paper\"\nspeed_factor = 3.0\n[loop]\nmax_speed_factor = 2.5\n",
+       "trajectory.speed_factor", "must lie in [0, 2.5]", "speed_factor"},
       {"toml_syntax_error", "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = \n", "",
        "TOML syntax error", "mass_kg"},
       {"duplicate_key", kPatient + "mass_kg = 71.0\n", "", "TOML syntax error", "mass_kg = 71"},

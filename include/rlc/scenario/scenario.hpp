@@ -23,6 +23,7 @@
 #include "rlc/control/presets.hpp"
 #include "rlc/core/math.hpp"
 #include "rlc/core/validation.hpp"
+#include "rlc/loop/control_loop.hpp"
 #include "rlc/model/disturbance.hpp"
 #include "rlc/model/leg_parameters.hpp"
 #include "rlc/model/measurement_noise.hpp"
@@ -147,6 +148,18 @@ struct SafetyScenario {
   bool check_plc_status{presets::leg_supervisor<double>().check_plc_status};
 };
 
+/// [loop]: ControlLoop settings (plc_loop). Its period is simulation.dt_s,
+/// its initial speed trajectory.speed_factor, its tension bounds ropes.*; the
+/// gait starts at phase 0 as in the simulation.
+struct LoopScenario {
+  double max_speed_factor{ControlLoopConfig<double>{}.max_speed_factor};
+  std::int64_t io_timeout_us{
+      std::chrono::duration_cast<std::chrono::microseconds>(ControlLoopConfig<double>{}.io_timeout)
+          .count()};  ///< deadline of a transport call without one (µs)
+  int max_sequence_lag{ControlLoopConfig<double>{}.max_sequence_lag};
+  bool safe_on_infeasible{ControlLoopConfig<double>{}.safe_on_infeasible};
+};
+
 /// [transport]: a stand-in PLC ("stub") or the S7 PLC; `s7` holds the
 /// connection and data-block layout for both (a stub stands in for the same PLC).
 struct TransportScenario {
@@ -249,6 +262,7 @@ struct Scenario {
   DisturbanceScenario disturbance{};
   RopesScenario ropes{};
   SafetyScenario safety{};
+  LoopScenario loop{};
   TransportScenario transport{};
   SimulationScenario simulation{};
 
@@ -370,6 +384,19 @@ struct Scenario {
 
   S7TransportConfig s7_transport_config() const { return transport.s7; }
 
+  /// ControlLoop configuration: the [loop] settings, dt, speed and tension bounds.
+  ControlLoopConfig<double> control_loop_config() const {
+    ControlLoopConfig<double> c;
+    c.dt_s = simulation.dt_s;
+    c.speed_factor = trajectory.speed_factor;
+    c.max_speed_factor = loop.max_speed_factor;
+    c.io_timeout = std::chrono::microseconds(loop.io_timeout_us);
+    c.max_sequence_lag = loop.max_sequence_lag;
+    c.safe_on_infeasible = loop.safe_on_infeasible;
+    c.tension_limits = ropes.tension;
+    return c;
+  }
+
   /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
   /// tension bounds of [ropes].
   SupervisorConfig<double, 2, 6> supervisor_config() const {
@@ -399,6 +426,7 @@ struct Scenario {
     validate_disturbance();
     validate_ropes();
     validate_safety();
+    validate_loop();
     validate_transport();
     validate_simulation();
   }
@@ -498,6 +526,18 @@ struct Scenario {
           const SafetySupervisor<double, 2, 6> supervisor(supervisor_config());
           supervisor.check_trajectory(joint_trajectory());
         });
+  }
+
+  void validate_loop() const {
+    if (loop.io_timeout_us <= 0)
+      detail::throw_config_error("loop.io_timeout_us", loop.io_timeout_us, "must be > 0");
+    if (loop.io_timeout_us > 60'000'000)
+      detail::throw_config_error("loop.io_timeout_us", loop.io_timeout_us, "must be <= 60 s");
+    detail::relay_config_error({{"loop.dt_s", "simulation.dt_s"},
+                                {"loop.speed_factor", "trajectory.speed_factor"},
+                                {"tension_limits.min_n", "ropes.tension_min_n"},
+                                {"tension_limits.max_n", "ropes.tension_max_n"}},
+                               [&] { control_loop_config().validate(); });
   }
 
   void validate_transport() const {

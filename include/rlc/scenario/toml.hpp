@@ -657,6 +657,16 @@ inline void read_safety(const Table& root, Scenario& s) {
   t->boolean("check_plc_status", d.check_plc_status);
 }
 
+inline void read_loop(const Table& root, Scenario& s) {
+  const auto t = root.table(
+      "loop", {"max_speed_factor", "io_timeout_us", "max_sequence_lag", "safe_on_infeasible"});
+  if (!t) return;
+  t->number("max_speed_factor", s.loop.max_speed_factor);
+  t->integer("io_timeout_us", s.loop.io_timeout_us);
+  t->integer("max_sequence_lag", s.loop.max_sequence_lag);
+  t->boolean("safe_on_infeasible", s.loop.safe_on_infeasible);
+}
+
 inline void read_transport(const Table& root, Scenario& s) {
   const auto t = root.table("transport", {"kind", "s7"});
   if (!t) return;
@@ -835,7 +845,7 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   s.description.clear();
   const Table root(ctx, doc, "",
                    {"format_version", "description", "patient", "trajectory", "controller",
-                    "disturbance", "ropes", "safety", "transport", "simulation"});
+                    "disturbance", "ropes", "safety", "loop", "transport", "simulation"});
   int version = 0;
   if (!root.integer("format_version", version, 0, std::numeric_limits<int>::max()))
     root.missing("format_version", "format_version = " + std::to_string(kScenarioFormatVersion));
@@ -850,6 +860,7 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   read_disturbance(root, s);
   read_ropes(root, s);
   read_safety(root, s);
+  read_loop(root, s);
   read_transport(root, s);
   read_simulation(root, s);
   try {
@@ -1029,6 +1040,13 @@ inline std::string to_toml(const Scenario& s) {
   w.key("max_write_failures", std::to_string(sf.max_write_failures));
   w.key("max_infeasible_periods", std::to_string(sf.max_infeasible_periods));
   w.key("check_plc_status", sf.check_plc_status ? "true" : "false");
+
+  w.table("loop", "ControlLoop (plc_loop); its period is simulation.dt_s");
+  w.key("max_speed_factor", toml_float(s.loop.max_speed_factor), "highest gait speed x nominal");
+  w.key("io_timeout_us", std::to_string(s.loop.io_timeout_us), "transport call deadline");
+  w.key("max_sequence_lag", std::to_string(s.loop.max_sequence_lag), "periods of PLC echo lag");
+  w.key("safe_on_infeasible", s.loop.safe_on_infeasible ? "true" : "false",
+        "infeasible torque -> safe output");
 
   const auto& tr = s.transport;
   const auto& cl = tr.s7.client;
