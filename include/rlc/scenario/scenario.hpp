@@ -244,10 +244,6 @@ void relay_config_error(std::initializer_list<FieldRename> renames, F&& f) {
   }
 }
 
-template <int N>
-void require_each_finite(const std::string& field, const Eigen::Matrix<double, N, 1>& v) {
-  for (int i = 0; i < N; ++i) require_finite(indexed(field, i), v[i]);
-}
 
 }  // namespace detail
 
