@@ -244,7 +244,6 @@ void relay_config_error(std::initializer_list<FieldRename> renames, F&& f) {
   }
 }
 
-
 }  // namespace detail
 
 /// The whole configuration of a run. Builders return the library's parameter
