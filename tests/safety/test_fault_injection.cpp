@@ -40,6 +40,8 @@ template <typename S>
 struct CorruptingTransport {
   rlc::SimulatedPlc<S>* plc{nullptr};
   int nan_reads{0};
+  int estop_reads{0};    ///< blocks with the emergency-stop status bit
+  int invalid_reads{0};  ///< blocks with leg 0 flagged invalid
   rlc::TransportStatus write_command(const rlc::BasicCommandBlock<S>& c, rlc::Deadline d) noexcept {
     return plc->write_command(c, d);
   }
@@ -48,6 +50,14 @@ struct CorruptingTransport {
     if (s == rlc::TransportStatus::kOk && nan_reads > 0) {
       --nan_reads;
       f.leg[0].joint_angle_rad[1] = std::numeric_limits<S>::quiet_NaN();
+    }
+    if (s == rlc::TransportStatus::kOk && estop_reads > 0) {
+      --estop_reads;
+      f.status_word = std::uint16_t(f.status_word | rlc::plc_status::kEmergencyStop);
+    }
+    if (s == rlc::TransportStatus::kOk && invalid_reads > 0) {
+      --invalid_reads;
+      f.leg_valid_mask = 0;
     }
     return s;
   }
@@ -190,6 +200,27 @@ TYPED_TEST(FaultInjection, NanInThetaBehindTheCodec) {
   EXPECT_EQ(b.sup().fault().reason, rlc::FaultReason::kNonFiniteFeedback);
   EXPECT_EQ(b.sup().fault().index, 1);
   b.expect_stays_safe(before);
+}
+
+TYPED_TEST(FaultInjection, PlcEmergencyStopOrInvalidLegData) {
+  using S = TypeParam;
+  for (int which = 0; which < 2; ++which) {
+    Bench<S> b;
+    b.warm_up();
+    const auto before = b.learned();
+    if (which == 0)
+      b.transport.estop_reads = 1;
+    else
+      b.transport.invalid_reads = 1;
+    const auto r = b.step();
+    EXPECT_EQ(r.feedback_check,
+              which == 0 ? rlc::FeedbackCheck::kPlcFault : rlc::FeedbackCheck::kLegInvalid);
+    EXPECT_TRUE(r.safe_output);
+    EXPECT_FALSE(r.controller_ran);
+    ASSERT_TRUE(b.sup().faulted());
+    EXPECT_EQ(b.sup().fault().reason, rlc::FaultReason::kPlcFault);
+    b.expect_stays_safe(before);
+  }
 }
 
 TYPED_TEST(FaultInjection, FrozenFeedback) {

@@ -286,6 +286,13 @@ TYPED_TEST(SupervisorTyped, CorruptBlockAndPlcFaultLatchAtOnce) {
     EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPlcFault);
   }
+  {
+    Sup<S> s(rlc::presets::leg_supervisor<S>());
+    auto f = sample<S>(0);
+    f.data_invalid = true;
+    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPlcFault);
+  }
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   auto f = sample<S>(0);
   f.plc_fault_bits = rlc::plc_fault::kOverTension;

@@ -6,8 +6,9 @@
 // trajectory at the period's phase and speed (so a soft-start wrapper's
 // blended reference is what the tracking error is measured against). The
 // loop's own verdict is folded in: kStale counts as no fresh feedback,
-// kLegInvalid and kPlcFault latch kPlcFault, a refused block (kBadBlock: NaN
-// on the wire) latches kCorruptFeedback. Periods without fresh feedback inside
+// kLegInvalid latches kPlcFault (as do the PLC fault/e-stop/watchdog bits
+// behind the loop's kPlcFault), a refused block (kBadBlock: NaN on the wire)
+// latches kCorruptFeedback. Periods without fresh feedback inside
 // the watchdog window are answered with kSafeOutput (the loop skips the
 // controller: nothing is learned from stale data) without latching; one more
 // latches kFeedbackTimeout / kFeedbackStale.
@@ -124,17 +125,11 @@ class LoopSafetySupervisor {
       fb.plc_status_word = r.block->status_word;
       fb.plc_fault_bits = r.block->fault_bits;
     }
-    SafetyVerdict v;
-    if (r.transport == TransportStatus::kOk &&
-        (r.check == FeedbackCheck::kLegInvalid || r.check == FeedbackCheck::kPlcFault)) {
-      (void)core_.check_feedback(fb);  // counts the period (and may latch on the bits)
-      v = core_.trip(FaultReason::kPlcFault, static_cast<int>(r.check));
-    } else {
-      if (fb.position_rad.allFinite())
-        fb.desired_position_rad =
-            controller_->trajectory().at_phase(r.phase, r.speed_factor).position;
-      v = core_.check_feedback(fb);
-    }
+    fb.data_invalid = r.check == FeedbackCheck::kLegInvalid;
+    if (fb.position_rad.allFinite())
+      fb.desired_position_rad =
+          controller_->trajectory().at_phase(r.phase, r.speed_factor).position;
+    const SafetyVerdict v = core_.check_feedback(fb);
     controller_runs_ = v == SafetyVerdict::kProceed && r.check == FeedbackCheck::kOk;
     return decide(v);
   }

@@ -50,6 +50,8 @@ struct SupervisedFeedback {
   /// The caller's own freshness verdict (e.g. ControlLoop's sequence check):
   /// true marks the sample stale whatever the echo says.
   bool stale{false};
+  /// The PLC flags this leg's data invalid (leg_valid_mask bit clear).
+  bool data_invalid{false};
   std::uint16_t plc_status_word{0};  ///< plc_status bits
   std::uint32_t plc_fault_bits{0};   ///< plc_fault bits
 };
@@ -116,6 +118,8 @@ class SafetySupervisor {
         return latch(FaultReason::kPlcFault, -1, Scalar(in.plc_fault_bits), Scalar(0),
                      static_cast<int>(in.plc_status_word));
     }
+    if (read_ok && in.data_invalid)
+      return latch(FaultReason::kPlcFault, -1, Scalar(0), Scalar(0), -1);
     // Freshness: a successful read whose echo advanced since the last fresh one.
     bool fresh = read_ok && !in.stale;
     if (fresh && have_echo_) {
