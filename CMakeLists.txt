@@ -19,6 +19,8 @@ if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
 
+include(GNUInstallDirs)  # before CMAKE_INSTALL_INCLUDEDIR is used below
+
 add_library(rlc INTERFACE)
 add_library(rlc::rlc ALIAS rlc)
 target_compile_features(rlc INTERFACE cxx_std_20)
@@ -39,7 +41,6 @@ if(RLC_SANITIZE)
 endif()
 
 if(RLC_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(TARGETS rlc EXPORT rlcTargets)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
