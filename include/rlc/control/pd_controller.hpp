@@ -63,14 +63,7 @@ class PdController {
   /// Convenience: phase, speed and time from a clock read at the start of the period.
   Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
                 const Vector& velocity_rad_s, Scalar dt_s) noexcept {
-    Input in;
-    in.phase = clock.phase();
-    in.speed_factor = clock.speed_factor();
-    in.time_s = clock.elapsed_s();
-    in.position_rad = position_rad;
-    in.velocity_rad_s = velocity_rad_s;
-    in.dt_s = dt_s;
-    return update(in);
+    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
   }
 
   const Gains& gains() const noexcept { return gains_; }

@@ -167,14 +167,7 @@ class RepetitiveLearningController {
   /// of the period (advance the clock by dt_s afterwards).
   Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
                 const Vector& velocity_rad_s, Scalar dt_s) noexcept {
-    Input in;
-    in.phase = clock.phase();
-    in.speed_factor = clock.speed_factor();
-    in.time_s = clock.elapsed_s();
-    in.position_rad = position_rad;
-    in.velocity_rad_s = velocity_rad_s;
-    in.dt_s = dt_s;
-    return update(in);
+    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
   }
 
   /// Freezes / resumes both learning laws (torque still uses what was learned).

@@ -54,6 +54,23 @@ struct ControlInput {
   Scalar dt_s{0};                          ///< length of the period (s); the torque is held over it
 };
 
+/// The input of one period from a phase clock read at its start (advance the
+/// clock by dt_s afterwards).
+template <typename Scalar, int Dof, typename Clock>
+ControlInput<Scalar, Dof> control_input(const Clock& clock,
+                                        const Eigen::Matrix<Scalar, Dof, 1>& position_rad,
+                                        const Eigen::Matrix<Scalar, Dof, 1>& velocity_rad_s,
+                                        Scalar dt_s) noexcept {
+  ControlInput<Scalar, Dof> in;
+  in.phase = clock.phase();
+  in.speed_factor = clock.speed_factor();
+  in.time_s = clock.elapsed_s();
+  in.position_rad = position_rad;
+  in.velocity_rad_s = velocity_rad_s;
+  in.dt_s = dt_s;
+  return in;
+}
+
 /// Torque to hold over the period, status and diagnostics. On a fault the
 /// torque is the safe torque (zero, see the controllers) and every diagnostic is zero.
 template <typename Scalar, int Dof>
