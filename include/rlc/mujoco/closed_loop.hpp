@@ -72,7 +72,7 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
   const int warnings_at_start = plant.warnings();
   const LegModel<double>& leg = plant.leg();
 
-  Vector2 pos_sq = Vector2::Zero(), vel_sq = Vector2::Zero();
+  CycleMetricsAccumulator<double> metrics;
   const double dt = settings.dt_s;
   while (clock.cycle() < settings.cycles) {
     const auto c = static_cast<std::size_t>(clock.cycle());
@@ -99,11 +99,7 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
     const auto desired = trajectory.at_phase(phase, clock.speed_factor());
     const Vector2 e = q - desired.position, de = dq - desired.velocity;
     auto& m = result.cycles[c];
-    pos_sq += e.cwiseAbs2();
-    vel_sq += de.cwiseAbs2();
-    m.pos_max_rad = m.pos_max_rad.cwiseMax(e.cwiseAbs());
-    m.torque_peak_nm = m.torque_peak_nm.cwiseMax(tau.cwiseAbs());
-    ++m.periods;
+    metrics.add(m, e, de, tau);
     MujocoSimulationSample<Ropes> sample;
     static_cast<SimulationSample<double>&>(sample) = SimulationSample<double>{
         clock.elapsed_s(), phase, clock.cycle(), desired.position, desired.velocity, q, dq, tau,
@@ -119,12 +115,7 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
     clock.advance(dt);
     ++result.periods;
 
-    if (clock.cycle() != static_cast<std::int64_t>(c)) {
-      m.pos_rms_rad = (pos_sq / double(m.periods)).cwiseSqrt();
-      m.vel_rms_rad_s = (vel_sq / double(m.periods)).cwiseSqrt();
-      pos_sq.setZero();
-      vel_sq.setZero();
-    }
+    if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);
     // MuJoCo resets the state after a bad acceleration and warns: stop then too.
     if (stepped != MujocoStatus::kOk || !plant.position_rad().allFinite() ||
         !plant.velocity_rad_s().allFinite()) {

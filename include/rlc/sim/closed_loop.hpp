@@ -42,6 +42,35 @@ struct CycleMetrics {
   int periods{0};
 };
 
+/// Accumulates one gait cycle's metrics period by period; finish() turns the
+/// sums of squares into RMS values and starts the next cycle's sums.
+template <typename Scalar>
+class CycleMetricsAccumulator {
+ public:
+  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
+
+  /// One period: position error e, velocity error de, torque tau.
+  void add(CycleMetrics<Scalar>& m, const Vector2& e, const Vector2& de,
+           const Vector2& tau) noexcept {
+    pos_sq_ += e.cwiseAbs2();
+    vel_sq_ += de.cwiseAbs2();
+    m.pos_max_rad = m.pos_max_rad.cwiseMax(e.cwiseAbs());
+    m.torque_peak_nm = m.torque_peak_nm.cwiseMax(tau.cwiseAbs());
+    ++m.periods;
+  }
+
+  void finish(CycleMetrics<Scalar>& m) noexcept {
+    m.pos_rms_rad = (pos_sq_ / Scalar(m.periods)).cwiseSqrt();
+    m.vel_rms_rad_s = (vel_sq_ / Scalar(m.periods)).cwiseSqrt();
+    pos_sq_.setZero();
+    vel_sq_.setZero();
+  }
+
+ private:
+  Vector2 pos_sq_ = Vector2::Zero();
+  Vector2 vel_sq_ = Vector2::Zero();
+};
+
 /// One control period as the observer sees it.
 template <typename Scalar>
 struct SimulationSample {
@@ -97,8 +126,7 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
   State x;
   x << start.position, start.velocity;
 
-  // Sums of squares of the cycle in progress.
-  Vector2 pos_sq = Vector2::Zero(), vel_sq = Vector2::Zero();
+  CycleMetricsAccumulator<Scalar> metrics;
   const Scalar dt = settings.dt_s;
   while (clock.cycle() < settings.cycles) {
     const auto c = static_cast<std::size_t>(clock.cycle());
@@ -125,11 +153,7 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
     const auto desired = trajectory.at_phase(phase, clock.speed_factor());
     const Vector2 e = q - desired.position, de = dq - desired.velocity;
     auto& m = result.cycles[c];
-    pos_sq += e.cwiseAbs2();
-    vel_sq += de.cwiseAbs2();
-    m.pos_max_rad = m.pos_max_rad.cwiseMax(e.cwiseAbs());
-    m.torque_peak_nm = m.torque_peak_nm.cwiseMax(tau.cwiseAbs());
-    ++m.periods;
+    metrics.add(m, e, de, tau);
     observer(SimulationSample<Scalar>{clock.elapsed_s(), phase, clock.cycle(), desired.position,
                                       desired.velocity, q, dq, tau, out.status});
 
@@ -141,12 +165,7 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
     clock.advance(dt);
     ++result.periods;
 
-    if (clock.cycle() != static_cast<std::int64_t>(c)) {
-      m.pos_rms_rad = (pos_sq / Scalar(m.periods)).cwiseSqrt();
-      m.vel_rms_rad_s = (vel_sq / Scalar(m.periods)).cwiseSqrt();
-      pos_sq.setZero();
-      vel_sq.setZero();
-    }
+    if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);
     if (!x.allFinite()) {
       result.diverged = true;
       break;
