@@ -32,6 +32,9 @@ bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
 /// Wraps a phase onto [0, 1). Returns 0 for a non-finite input.
 template <typename Scalar>
 Scalar wrap_phase(Scalar phase) noexcept {
+  // Fast path: a phase from GaitPhaseClock is already wrapped (and std::floor
+  // is a libm call on baseline x86-64).
+  if (phase >= Scalar(0) && phase < Scalar(1)) return phase;
   if (!std::isfinite(phase)) return Scalar(0);
   Scalar wrapped = phase - std::floor(phase);
   // phase - floor(phase) can round up to exactly 1 for tiny negative inputs.

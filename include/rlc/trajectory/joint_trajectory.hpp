@@ -63,47 +63,59 @@ class JointTrajectory {
 
  private:
   // cos(n x), sin(n x) for n = 1..H once, by angle addition, shared by all
-  // joints; then value and derivatives as small matrix–vector products with
-  // coefficient tables scaled by n, n², n³ at construction.
+  // joints; then value and all three derivatives as ONE matrix–vector product
+  // of the harmonics [c; s] with a table built at construction (rows: θ, θ̇/ω,
+  // −θ̈/ω², θ⃛/ω³ of every joint; columns scaled by n, n², n³).
   Point at_angle(Scalar x, Scalar rate) const noexcept {
     using std::cos;
     using std::sin;
-    Harmonics c, s;
-    c[0] = cos(x);
-    s[0] = sin(x);
+    Harmonics h;
+    const Scalar c1 = cos(x);
+    const Scalar s1 = sin(x);
+    h[0] = c1;
+    h[Order] = s1;
     for (int k = 1; k < Order; ++k) {
-      c[k] = c[k - 1] * c[0] - s[k - 1] * s[0];
-      s[k] = s[k - 1] * c[0] + c[k - 1] * s[0];
+      h[k] = h[k - 1] * c1 - h[Order + k - 1] * s1;
+      h[Order + k] = h[Order + k - 1] * c1 + h[k - 1] * s1;
     }
-    Point p;
+    Stacked y = table_.col(0) * h[0];  // = table_ * h, column by column
+    for (int k = 1; k < 2 * Order; ++k) y += table_.col(k) * h[k];
     const Scalar r2 = rate * rate;
-    p.position = a0_ + a_[0] * c + b_[0] * s;
-    p.velocity = rate * (b_[1] * c - a_[1] * s);
-    p.acceleration = -r2 * (a_[2] * c + b_[2] * s);
-    p.jerk = (r2 * rate) * (a_[3] * s - b_[3] * c);
+    Point p;
+    p.position = a0_ + y.template segment<Dof>(0);
+    p.velocity = rate * y.template segment<Dof>(Dof);
+    p.acceleration = -r2 * y.template segment<Dof>(2 * Dof);
+    p.jerk = (r2 * rate) * y.template segment<Dof>(3 * Dof);
     return p;
   }
 
-  // a_[m](i, k) = a_{k+1} of joint i times (k+1)^m; likewise b_.
+  // With n = k + 1 and the joint's a_n, b_n (columns k: cos, Order + k: sin):
+  //   θ:      [ a_n        b_n      ]     θ̇/ω:  [ n b_n     −n a_n  ]
+  //   −θ̈/ω²:  [ n² a_n     n² b_n   ]     θ⃛/ω³: [ −n³ b_n   n³ a_n  ]
   void tabulate() noexcept {
     for (int i = 0; i < Dof; ++i) {
       const Series& f = series_[static_cast<std::size_t>(i)];
       a0_[i] = f.a0;
       for (int k = 0; k < Order; ++k) {
-        Scalar scale(1);
-        for (int m = 0; m < 4; ++m) {
-          a_[m](i, k) = f.a[k] * scale;
-          b_[m](i, k) = f.b[k] * scale;
-          scale *= Scalar(k + 1);
-        }
+        const Scalar n(k + 1);
+        const Scalar a = f.a[k], b = f.b[k];
+        table_(i, k) = a;
+        table_(i, Order + k) = b;
+        table_(Dof + i, k) = n * b;
+        table_(Dof + i, Order + k) = -n * a;
+        table_(2 * Dof + i, k) = n * n * a;
+        table_(2 * Dof + i, Order + k) = n * n * b;
+        table_(3 * Dof + i, k) = -n * n * n * b;
+        table_(3 * Dof + i, Order + k) = n * n * n * a;
       }
     }
   }
 
-  using Harmonics = Eigen::Matrix<Scalar, Order, 1>;
-  using Table = Eigen::Matrix<Scalar, Dof, Order>;
+  using Harmonics = Eigen::Matrix<Scalar, 2 * Order, 1>;  // [cos nx; sin nx]
+  using Stacked = Eigen::Matrix<Scalar, 4 * Dof, 1>;      // θ, θ̇/ω, −θ̈/ω², θ⃛/ω³
+  using Table = Eigen::Matrix<Scalar, 4 * Dof, 2 * Order>;
   Eigen::Matrix<Scalar, Dof, 1> a0_;
-  std::array<Table, 4> a_, b_;
+  Table table_;
   std::array<Series, Dof> series_;
   Scalar omega_rad_s_;
 };
