@@ -98,7 +98,9 @@ inline void same(const RlcGains<double, 2>& a, const RlcGains<double, 2>& b, con
   same(a.theta, b.theta, w + ".theta");
   same(a.theta_per_function, b.theta_per_function, w + ".theta_per_function");
   same(a.k_max_nm, b.k_max_nm, w + ".k_max_nm");
+  same(a.smoothing_per_cycle, b.smoothing_per_cycle, w + ".smoothing_per_cycle");
   same(a.psi, b.psi, w + ".psi");
+  same(a.dead_zone_rad_s, b.dead_zone_rad_s, w + ".dead_zone_rad_s");
   same(a.l_max, b.l_max, w + ".l_max");
   same(a.l_initial, b.l_initial, w + ".l_initial");
   same(a.robust, b.robust, w + ".robust");

@@ -41,9 +41,11 @@ struct RlcGains {
   Scalar theta{5};                              ///< Θ_j, common (eq. 18), ≥ 0
   std::vector<Scalar> theta_per_function{};     ///< optional Θ_j per function (size N)
   Vector k_max_nm = Vector::Constant(kInf);     ///< |k̂_j^i| ≤ k_max[i] (N·m), > 0
+  Scalar smoothing_per_cycle{0};                ///< Q-filter β ∈ [0, 1] on k̂ (0: paper)
   Scalar psi{Scalar(2e-7)};                     ///< ψ of eq. (12), ≥ 0
   Vector4 l_max = Vector4::Constant(kInf);      ///< L̂ ≤ L̄ per component, ≥ 0
   Vector4 l_initial = Vector4::Zero();          ///< L̂(0), in [0, L̄]
+  Scalar dead_zone_rad_s{0};                    ///< δ on ‖e_s‖ in eq. (12), ≥ 0 (0: paper)
   RobustTerm robust{RobustTerm::kSign};
   Scalar boundary_layer_rad_s{Scalar(0.05)};   ///< ε (rad/s), > 0 with kBoundaryLayer
   Scalar guidance{1};                          ///< g ∈ [0,1] on D̂ and the robust term
@@ -70,7 +72,9 @@ struct RlcGains {
       require_non_negative(detail::indexed("rlc.theta_per_function", j), theta_per_function[j]);
     require_each_joint("rlc.k_max_nm", k_max_nm,
                        [](const std::string& f, Scalar x) { detail::require_bound(f, x); });
+    require_in_range("rlc.smoothing_per_cycle", smoothing_per_cycle, Scalar(0), Scalar(1));
     require_non_negative("rlc.psi", psi);
+    require_non_negative("rlc.dead_zone_rad_s", dead_zone_rad_s);
     for (int k = 0; k < 4; ++k) {
       const std::string idx = detail::indexed("", k);
       detail::require_non_negative_bound("rlc.l_max" + idx, l_max[k]);
@@ -92,6 +96,7 @@ struct RlcGains {
     c.gain = theta;
     c.gain_per_function = theta_per_function;
     c.k_max_nm = k_max_nm;
+    c.smoothing_per_cycle = smoothing_per_cycle;
     return c;
   }
 
@@ -100,6 +105,7 @@ struct RlcGains {
     c.psi = psi;
     c.l_max = l_max;
     c.l_initial = l_initial;
+    c.dead_zone_rad_s = dead_zone_rad_s;
     return c;
   }
 };

@@ -24,7 +24,9 @@ RlcGains<Scalar, Dof> paper_table2() {
   g.theta = Scalar(5);
   g.theta_per_function.clear();
   g.k_max_nm = G::Vector::Constant(inf);
+  g.smoothing_per_cycle = Scalar(0);
   g.psi = Scalar(2e-7);
+  g.dead_zone_rad_s = Scalar(0);
   g.l_max = G::Vector4::Constant(inf);
   g.l_initial = G::Vector4::Zero();
   g.robust = RobustTerm::kSign;
@@ -44,7 +46,11 @@ RlcGains<Scalar, Dof> paper_table2() {
 /// cycles; coefficient bounds 50 / 30 N·m (above the ~30 / 13 N·m the heaviest
 /// patient of Table 1 needs, below the torque limits 60 / 40 N·m); boundary
 /// layer ε = 0.05 rad/s instead of sgn (no chattering into the ropes); a
-/// slowly adapting, bounded L̂; tighter fault limits.
+/// slowly adapting, bounded L̂; tighter fault limits. For long sessions with
+/// real sensors: a Q-filter β = 0.05 per cycle on k̂ and a dead zone
+/// δ = 0.1 rad/s on ‖e_s‖ in eq. (12) — about 1.3× the RMS of ‖e_s‖ that
+/// σ_θ = 0.1° encoder noise (velocity filtered at 5 Hz, σ_θ̇ ≈ 0.054 rad/s per
+/// joint) produces — so neither k̂ nor L̂ integrates noise (soak test, tests/safety).
 template <typename Scalar>
 RlcGains<Scalar, 2> tuned_default() {
   using G = RlcGains<Scalar, 2>;
@@ -52,7 +58,9 @@ RlcGains<Scalar, 2> tuned_default() {
   g.basis_size = 100;
   g.theta = Scalar(40);
   g.k_max_nm << Scalar(50), Scalar(30);
+  g.smoothing_per_cycle = Scalar(0.05);
   g.psi = Scalar(1e-3);
+  g.dead_zone_rad_s = Scalar(0.1);
   g.l_max << Scalar(2), Scalar(2), Scalar(1), Scalar(0.5);
   g.robust = RobustTerm::kBoundaryLayer;
   g.boundary_layer_rad_s = Scalar(0.05);

@@ -10,6 +10,14 @@
 // when x³/24 < ε — the paper's ψ = 2e-7 gives x ~ 1e-10; no division by h).
 // Exact for constant h; for the paper's h(t) it is second order in dt (the
 // midpoint rule for ∫h). Then L̂ is clamped to [0, L̄].
+//
+// Dead zone (dead_zone_rad_s = δ ≥ 0, 0 = the paper's law): the drive uses
+// (‖e_s‖ − δ)⁺ in place of ‖e_s‖. Why: with measurement noise ‖e_s‖ never
+// vanishes while h(t) → 0 removes the leakage, so eq. (12) integrates the
+// noise and L̂ climbs to L̄ over a long session, raising the robust gain on
+// the noise (1000-cycle soak, σ_θ = 0.1°: L̂ reaches L̄ and the error doubles).
+// δ above the noise level of ‖e_s‖ stops that; L̂ still adapts to real
+// tracking errors. The drive stays continuous in ‖e_s‖.
 #pragma once
 
 #include "rlc/core/validation.hpp"
@@ -42,10 +50,12 @@ struct ImpedanceBoundConfig {
   Scalar psi{Scalar(2e-7)};  ///< ψ ≥ 0 (paper Table 2: 2e-7)
   Vector4 l_max = Vector4::Constant(std::numeric_limits<Scalar>::infinity());  ///< L̄ (+inf: none)
   Vector4 l_initial = Vector4::Zero();  ///< L̂(0), in [0, L̄]
+  Scalar dead_zone_rad_s{0};            ///< δ ≥ 0 on ‖e_s‖ (file comment); 0: none (paper)
 
   /// Throws ConfigError naming field and value.
   void validate() const {
     require_non_negative("impedance.psi", psi);
+    require_non_negative("impedance.dead_zone_rad_s", dead_zone_rad_s);
     for (int k = 0; k < 4; ++k) {
       const std::string idx = detail::indexed("", k);
       detail::require_non_negative_bound("impedance.l_max" + idx, l_max[k]);
@@ -96,7 +106,9 @@ class ImpedanceBoundLaw {
       em = std::expm1(-x);
       phi1 = -em / x;
     }
-    const Scalar drive = config_.psi * dt_s * e_s_norm * phi1;
+    const Scalar excess = e_s_norm > config_.dead_zone_rad_s ? e_s_norm - config_.dead_zone_rad_s
+                                                             : Scalar(0);  // (‖e_s‖ − δ)⁺
+    const Scalar drive = config_.psi * dt_s * excess * phi1;
     Vector4 next = l_ + em * l_ + drive * phi;
     for (int k = 0; k < 4; ++k) next[k] = detail::clamp(next[k], Scalar(0), config_.l_max[k]);
     if (!next.allFinite()) return LearnerStatus::kInvalidInput;

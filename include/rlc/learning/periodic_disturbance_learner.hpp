@@ -18,6 +18,21 @@
 // Safeguards the paper lacks (DESIGN.md §3): box projection |k̂_j^i| ≤ k_max[i]
 // after each update (the hats are a partition of unity, so |D̂_i| ≤ k_max[i]
 // exactly), freeze/resume, reset, and export/import of k̂ (bit-exact).
+//
+// Q-filter (smoothing_per_cycle = β ∈ [0, 1], 0 = the paper's law): each time
+// the phase passes node j (once per gait cycle), after the learning step,
+//   k̂_j ← k̂_j + β ( (k̂_{j−1} + k̂_{j+1})/2 − k̂_j ).
+// Why: eq. (18) has no restoring force on the fast node-to-node modes of k̂
+// (the leg's inertia filters them out of e_s), so measurement noise — and,
+// more slowly, the residual error of a noise-free run — makes them random-walk
+// cycle after cycle until the projection stops them, and the tracking error
+// creeps up with them. Measured on the default leg, tuned gains with ψ = 0,
+// σ_θ = 0.1°: hip k̂ moves 29 N·m RMS between cycles 20 and 1000 and the error
+// grows 2.5×; noise-free the error still doubles from cycle 20 to 300. With
+// β = 0.05: 1.2 N·m, and no growth. The filter damps the alternating mode by
+// about (1 − 2β) per cycle and leaves constant and linear runs of k̂
+// unchanged; each new k̂_j is a convex combination of box-projected values, so
+// the bound still holds. O(1) per period (the ≤ ⌈Δφ·N⌉ nodes it crosses).
 #pragma once
 
 #include "rlc/basis/periodic_hat_basis.hpp"
@@ -44,6 +59,8 @@ struct DisturbanceLearnerConfig {
   std::vector<Scalar> gain_per_function{};
   /// Bound on every coefficient of joint i, |k̂_j^i| ≤ k_max_nm[i] (N·m); +inf: none.
   Vector k_max_nm = Vector::Constant(std::numeric_limits<Scalar>::infinity());
+  /// Q-filter strength β ∈ [0, 1] per gait cycle (file comment); 0: none (paper).
+  Scalar smoothing_per_cycle{0};
 
   /// Throws ConfigError naming field and value.
   void validate(int basis_size) const {
@@ -55,6 +72,7 @@ struct DisturbanceLearnerConfig {
       require_non_negative(detail::indexed("learner.gain_per_function", j), gain_per_function[j]);
     for (int i = 0; i < Dof; ++i)
       detail::require_bound(detail::indexed("learner.k_max_nm", i), k_max_nm[i]);
+    require_in_range("learner.smoothing_per_cycle", smoothing_per_cycle, Scalar(0), Scalar(1));
   }
 };
 
@@ -87,7 +105,8 @@ class PeriodicDisturbanceLearner {
       : basis_(basis),
         k_(Coefficients::Zero(Dof, basis.size())),
         gain_(GainVector::Constant(basis.size(), config.gain)),
-        k_max_(config.k_max_nm) {
+        k_max_(config.k_max_nm),
+        smoothing_(config.smoothing_per_cycle) {
     config.validate(basis.size());
     for (std::size_t j = 0; j < config.gain_per_function.size(); ++j)
       gain_[static_cast<Eigen::Index>(j)] = config.gain_per_function[j];
@@ -100,6 +119,7 @@ class PeriodicDisturbanceLearner {
   const Coefficients& coefficients() const noexcept { return k_; }
   const GainVector& gains() const noexcept { return gain_; }
   const Vector& bound_nm() const noexcept { return k_max_; }
+  Scalar smoothing_per_cycle() const noexcept { return smoothing_; }
 
   /// D̂(φ) = Σ_j k̂_j ξ_j(φ), O(1) (N·m). Zero for a non-finite phase.
   Vector estimate(Scalar phase) const noexcept {
@@ -112,37 +132,10 @@ class PeriodicDisturbanceLearner {
   /// `phase_rate_hz` = dφ/dt ≥ 0. Joints with mask[i] = false are not updated.
   LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
                        const JointMask& mask) noexcept {
-    if (frozen_) return LearnerStatus::kFrozen;
-    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
-    if (!std::isfinite(phase) || !std::isfinite(phase_rate_hz) || phase_rate_hz < Scalar(0) ||
-        !e_s.allFinite())
-      return LearnerStatus::kInvalidInput;
-    const Scalar delta_phase = phase_rate_hz * dt_s;
-    if (!(delta_phase <= Scalar(1))) return LearnerStatus::kInvalidStep;
-    const Scalar n = Scalar(basis_.size());
-    const Scalar span = delta_phase * n;  // node spacings covered
-    if (span <= small_span_) {
-      // Midpoint rule: ∫ξ_j dt ≈ ξ_j(φ + Δφ/2)·dt.
-      const auto a = basis_.active(phase + Scalar(0.5) * delta_phase);
-      if (a.index[0] == a.index[1]) {  // N = 1
-        apply(a.index[0], (a.weight[0] + a.weight[1]) * dt_s, e_s, mask);
-      } else {
-        apply(a.index[0], a.weight[0] * dt_s, e_s, mask);
-        apply(a.index[1], a.weight[1] * dt_s, e_s, mask);
-      }
-      return LearnerStatus::kOk;
-    }
-    const Scalar inv_rate = Scalar(1) / phase_rate_hz;
-    if (span <= Scalar(1)) {
-      integrate_exact(phase, delta_phase, inv_rate, e_s, mask);
-      return LearnerStatus::kOk;
-    }
-    // Fallback: ⌈span⌉ ≤ N equal sub-intervals, each ≤ 1/N.
-    const int pieces = static_cast<int>(std::ceil(span));
-    const Scalar piece = delta_phase / Scalar(pieces);
-    for (int p = 0; p < pieces; ++p)
-      integrate_exact(phase + Scalar(p) * piece, piece, inv_rate, e_s, mask);
-    return LearnerStatus::kOk;
+    const LearnerStatus status = learn(phase, phase_rate_hz, e_s, dt_s, mask);
+    if (status == LearnerStatus::kOk && smoothing_ > Scalar(0))
+      smooth_crossed_nodes(phase, phase_rate_hz * dt_s, mask);
+    return status;
   }
 
   /// All joints updated.
@@ -207,6 +200,58 @@ class PeriodicDisturbanceLearner {
   }
 
  private:
+  // Eq. (18) over one period, with e_s held (see update()).
+  LearnerStatus learn(Scalar phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
+                      const JointMask& mask) noexcept {
+    if (frozen_) return LearnerStatus::kFrozen;
+    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
+    if (!std::isfinite(phase) || !std::isfinite(phase_rate_hz) || phase_rate_hz < Scalar(0) ||
+        !e_s.allFinite())
+      return LearnerStatus::kInvalidInput;
+    const Scalar delta_phase = phase_rate_hz * dt_s;
+    if (!(delta_phase <= Scalar(1))) return LearnerStatus::kInvalidStep;
+    const Scalar n = Scalar(basis_.size());
+    const Scalar span = delta_phase * n;  // node spacings covered
+    if (span <= small_span_) {
+      // Midpoint rule: ∫ξ_j dt ≈ ξ_j(φ + Δφ/2)·dt.
+      const auto a = basis_.active(phase + Scalar(0.5) * delta_phase);
+      if (a.index[0] == a.index[1]) {  // N = 1
+        apply(a.index[0], (a.weight[0] + a.weight[1]) * dt_s, e_s, mask);
+      } else {
+        apply(a.index[0], a.weight[0] * dt_s, e_s, mask);
+        apply(a.index[1], a.weight[1] * dt_s, e_s, mask);
+      }
+      return LearnerStatus::kOk;
+    }
+    const Scalar inv_rate = Scalar(1) / phase_rate_hz;
+    if (span <= Scalar(1)) {
+      integrate_exact(phase, delta_phase, inv_rate, e_s, mask);
+      return LearnerStatus::kOk;
+    }
+    // Fallback: ⌈span⌉ ≤ N equal sub-intervals, each ≤ 1/N.
+    const int pieces = static_cast<int>(std::ceil(span));
+    const Scalar piece = delta_phase / Scalar(pieces);
+    for (int p = 0; p < pieces; ++p)
+      integrate_exact(phase + Scalar(p) * piece, piece, inv_rate, e_s, mask);
+    return LearnerStatus::kOk;
+  }
+
+  // The Q-filter step (file comment) at every node j/N in (φ, φ + Δφ].
+  void smooth_crossed_nodes(Scalar phase, Scalar delta_phase, const JointMask& mask) noexcept {
+    const int n = basis_.size();
+    const Scalar start = wrap_phase(phase) * Scalar(n);  // in node spacings, ≥ 0
+    const int first = static_cast<int>(start) + 1;
+    const int last = static_cast<int>(start + delta_phase * Scalar(n));
+    for (int node = first; node <= last; ++node) {
+      const int j = node % n;
+      const int before = j == 0 ? n - 1 : j - 1;
+      const int after = j + 1 == n ? 0 : j + 1;
+      for (int i = 0; i < Dof; ++i)
+        if (mask[static_cast<std::size_t>(i)])
+          k_(i, j) += smoothing_ * (Scalar(0.5) * (k_(i, before) + k_(i, after)) - k_(i, j));
+    }
+  }
+
   bool within_bound(int i, Scalar v) const noexcept {
     return std::isfinite(v) && v <= k_max_[i] && v >= -k_max_[i];
   }
@@ -230,6 +275,7 @@ class PeriodicDisturbanceLearner {
   Coefficients k_;
   GainVector gain_;
   Vector k_max_;
+  Scalar smoothing_{0};
   Scalar half_n_{0};
   Scalar small_span_{0};
   bool frozen_{false};

@@ -470,11 +470,26 @@ inline void read_controller(const Table& root, Scenario& s) {
   if (!c) return;
   auto& d = s.controller;
   c->choice_required("type", d.type, {{"rlc", ControllerType::kRlc}, {"pd", ControllerType::kPd}});
-  if (const auto r = c->table(
-          "rlc",
-          {"preset", "lambda", "kp", "ks", "basis_size", "theta", "theta_per_function", "k_max_nm",
-           "psi", "l_max", "l_initial", "robust", "boundary_layer_rad_s", "guidance", "tau_max_nm",
-           "max_tracking_error_rad", "max_dt_s", "freeze_learning_on_saturation"})) {
+  if (const auto r = c->table("rlc", {"preset",
+                                      "lambda",
+                                      "kp",
+                                      "ks",
+                                      "basis_size",
+                                      "theta",
+                                      "theta_per_function",
+                                      "k_max_nm",
+                                      "smoothing_per_cycle",
+                                      "psi",
+                                      "l_max",
+                                      "l_initial",
+                                      "dead_zone_rad_s",
+                                      "robust",
+                                      "boundary_layer_rad_s",
+                                      "guidance",
+                                      "tau_max_nm",
+                                      "max_tracking_error_rad",
+                                      "max_dt_s",
+                                      "freeze_learning_on_saturation"})) {
     enum class Base { kTuned, kPaper } base = Base::kTuned;
     r->choice("preset", base, {{"tuned_default", Base::kTuned}, {"paper_table2", Base::kPaper}});
     RlcGains<double, 2> g = base == Base::kPaper ? presets::paper_table2<double, 2>()
@@ -487,9 +502,11 @@ inline void read_controller(const Table& root, Scenario& s) {
     r->numbers("theta_per_function", g.theta_per_function, 0, kScenarioMaxBasisSize,
                "an array of basis_size numbers (or empty: theta for every function)");
     r->vector("k_max_nm", g.k_max_nm, kJoints);
+    r->number("smoothing_per_cycle", g.smoothing_per_cycle);
     r->number("psi", g.psi);
     r->vector("l_max", g.l_max, "4 numbers");
     r->vector("l_initial", g.l_initial, "4 numbers");
+    r->number("dead_zone_rad_s", g.dead_zone_rad_s);
     r->choice("robust", g.robust,
               {{"sgn", RobustTerm::kSign}, {"boundary_layer", RobustTerm::kBoundaryLayer}});
     r->number("boundary_layer_rad_s", g.boundary_layer_rad_s);
@@ -949,9 +966,11 @@ inline std::string to_toml(const Scenario& s) {
   w.key("theta", toml_float(g.theta), "Theta_j (eq. 18)");
   w.key("theta_per_function", toml_array(g.theta_per_function), "empty: theta for every j");
   w.key("k_max_nm", toml_array(g.k_max_nm), "|k_j| bound, N m (inf: none)");
+  w.key("smoothing_per_cycle", toml_float(g.smoothing_per_cycle), "Q-filter on k, 0-1 (0: paper)");
   w.key("psi", toml_float(g.psi), "psi (eq. 12)");
   w.key("l_max", toml_array(g.l_max), "L bound (inf: none)");
   w.key("l_initial", toml_array(g.l_initial), "L(0)");
+  w.key("dead_zone_rad_s", toml_float(g.dead_zone_rad_s), "on |e_s| in eq. 12 (0: paper)");
   w.key("robust", g.robust == RobustTerm::kSign ? "\"sgn\"" : "\"boundary_layer\"",
         "sgn | boundary_layer");
   w.key("boundary_layer_rad_s", toml_float(g.boundary_layer_rad_s), "epsilon of sat(e_s/epsilon)");
