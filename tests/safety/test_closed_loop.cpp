@@ -72,13 +72,18 @@ TEST(EncoderSensor, VelocityNoiseHasTheStatedDeviation) {
 // the supervisor watching every sample.
 //
 // Bounds on what is learned, and why they hold: every k̂ update is followed by
-// the box projection |k̂_j^i| ≤ k_max[i] (50 / 30 N·m, tuned_default); the
-// hats are a partition of unity, so |D̂_i(φ)| ≤ k_max[i] at every phase. L̂ is
-// clamped to [0, L̄] = [0, (2, 2, 1, 0.5)] after every step of eq. (12), so
-// the robust term is bounded by L̄ᵀΦ. (Under noise, ‖e_s‖ never vanishes and
-// h(t) → 0 removes the leakage: L̂ does climb to L̄ over the session — the
-// bound is what keeps it; see the report of issue 7.)
-TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndTrackWithinTwiceTheTwentyCycleError) {
+// the box projection |k̂_j^i| ≤ k_max[i] (50 / 30 N·m, tuned_default), and the
+// Q-filter step is a convex combination of projected values; the hats are a
+// partition of unity, so |D̂_i(φ)| ≤ k_max[i] at every phase. L̂ is clamped to
+// [0, L̄] = [0, (2, 2, 1, 0.5)] after every step of eq. (12), so the robust
+// term is bounded by L̄ᵀΦ. Those are hard bounds. What keeps the learned
+// state from wandering towards them under noise are the tuned default's Q-filter
+// (β = 0.05: the node-to-node modes of k̂, which eq. (18) alone lets
+// random-walk) and dead zone (δ = 0.1 rad/s on ‖e_s‖: L̂ stops integrating
+// noise once h(t) → 0). Without them this run drifts: k̂ moves 3.8 N·m RMS
+// (hip) between cycles 20 and 1000, L̂ reaches L̄, and single cycles reach 2×
+// the cycle-20 error.
+TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndEveryCycleTracksWithinTwiceTheTwentyCycleError) {
   const auto traj = rlc::presets::paper_gait<double>();
   const auto gains = rlc::presets::tuned_default<double>();
   Rlc rlc_ctrl(traj, gains);
@@ -93,6 +98,7 @@ TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndTrackWithinTwiceTheTwentyCycleEr
   std::int64_t faults = 0, controller_faults = 0;
   double k_abs_max[2] = {0, 0}, d_hat_max[2] = {0, 0};
   Eigen::Vector4d l_hat_max = Eigen::Vector4d::Zero();
+  Eigen::MatrixXd k_at_20;
   bool finite = true;
   const int cycles = 1000;
   while (bench.clock().cycle() < cycles) {
@@ -121,6 +127,7 @@ TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndTrackWithinTwiceTheTwentyCycleEr
         for (int i = 0; i < 2; ++i) d_hat_max[i] = std::max(d_hat_max[i], std::abs(d[i]));
       }
       l_hat_max = l_hat_max.cwiseMax(rlc_ctrl.impedance_law().estimate());
+      if (s.cycle + 1 == 20) k_at_20 = k;
     }
   }
   rms.rms.push_back(std::sqrt(rms.sq / rms.n));
@@ -141,28 +148,30 @@ TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndTrackWithinTwiceTheTwentyCycleEr
   double ref = 0;
   for (int c = 15; c < 20; ++c) ref += rms.rms[std::size_t(c)] / 5;
   EXPECT_LT(ref, 0.02 * rms.rms[0]);
-  // ...and the tracking level — the same 5-cycle mean, sliding over every
-  // later cycle — never worse than twice that. (Single cycles are reported:
-  // the maximum of ~1000 noisy single-cycle values is not a level.)
-  double worst = 0, worst_single = 0;
+  // ...and every later cycle, each on its own, within twice that.
+  double worst = 0;
   int worst_cycle = 0;
-  for (int c = 20; c + 5 <= cycles; ++c) {
-    double m = 0;
-    for (int k = c; k < c + 5; ++k) m += rms.rms[std::size_t(k)] / 5;
-    if (m > worst) {
-      worst = m;
+  for (int c = 20; c < cycles; ++c)
+    if (rms.rms[std::size_t(c)] > worst) {
+      worst = rms.rms[std::size_t(c)];
       worst_cycle = c + 1;
     }
-  }
-  for (int c = 20; c < cycles; ++c) worst_single = std::max(worst_single, rms.rms[std::size_t(c)]);
-  EXPECT_LE(worst, 2 * ref) << "cycles " << worst_cycle << "-" << worst_cycle + 4;
+  EXPECT_LE(worst, 2 * ref) << "cycle " << worst_cycle;
+  // k̂ settles: its RMS change from cycle 20 to 1000 stays small against the
+  // bounds (3.8 / 1.4 N·m without the Q-filter).
+  const Eigen::MatrixXd drift = rlc_ctrl.disturbance_learner().coefficients() - k_at_20;
+  const double n = double(drift.cols());
+  const double drift_rms[2] = {std::sqrt(drift.row(0).squaredNorm() / n),
+                               std::sqrt(drift.row(1).squaredNorm() / n)};
+  EXPECT_LE(drift_rms[0], 2.0);
+  EXPECT_LE(drift_rms[1], 0.8);
   std::printf(
-      "soak: cycle-1 RMS %.3f deg, cycles 16-20 %.4f deg, worst later 5-cycle mean %.4f deg "
-      "(from cycle %d, %.2fx), worst single cycle %.4f deg (%.2fx); max |k| %.1f / %.1f N.m "
-      "(bounds %.0f / %.0f); L_hat max %.3f %.3f %.3f %.3f\n",
-      rms.rms[0] / kDeg, ref / kDeg, worst / kDeg, worst_cycle, worst / ref, worst_single / kDeg,
-      worst_single / ref, k_abs_max[0], k_abs_max[1], gains.k_max_nm[0], gains.k_max_nm[1],
-      l_hat_max[0], l_hat_max[1], l_hat_max[2], l_hat_max[3]);
+      "soak: cycle-1 RMS %.3f deg, cycles 16-20 %.4f deg, worst later cycle %.4f deg (cycle %d, "
+      "%.2fx); max |k| %.1f / %.1f N.m (bounds %.0f / %.0f), k drift 20->1000 %.2f / %.2f N.m RMS; "
+      "L_hat max %.3f %.3f %.3f %.3f (bound 2 2 1 0.5)\n",
+      rms.rms[0] / kDeg, ref / kDeg, worst / kDeg, worst_cycle, worst / ref, k_abs_max[0],
+      k_abs_max[1], gains.k_max_nm[0], gains.k_max_nm[1], drift_rms[0], drift_rms[1], l_hat_max[0],
+      l_hat_max[1], l_hat_max[2], l_hat_max[3]);
 }
 
 // Runs `controller` for `before` cycles at 1.0×, then commands 0.8× — through
