@@ -96,11 +96,10 @@ struct Bench {
   Supervisor& sup() { return loop->supervisor(); }
   const rlc::TensionLimits<S, 6>& limits() const { return loop->limits(); }
 
-  // One period: step, heartbeat, and the [T_min, T_max] audit of what was
-  // written and of what the PLC received.
+  // One period (the loop feeds the heartbeat, on_write, itself) and the
+  // [T_min, T_max] audit of what was written and of what the PLC received.
   Report step() {
     const Report r = loop->step();
-    sup().on_write(r.write_status);
     const auto& got = plc.received_command().tension_n[0];
     for (int i = 0; i < 6; ++i) {
       in_bounds = in_bounds && r.tension_n[i] >= limits().min_n[i] &&
@@ -491,8 +490,7 @@ TEST(FaultInjectionLoop, SupervisedStepAllocatesNothing) {
   for (int k = 0; k < 2000; ++k) {
     if (k == 500) b.plc.drop_replies(2);
     if (k == 1500) b.plc.inject_spike(1, 0.5);  // latches; the latched path too
-    const auto r = b.loop->step();
-    b.sup().on_write(r.write_status);
+    (void)b.loop->step();
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(b.sup().faulted());

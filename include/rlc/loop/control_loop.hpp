@@ -12,7 +12,8 @@
 //   5. A′(θ) at the measured posture, solver.solve(A′, τ)
 //   6. supervisor.on_command → may choose the safe output
 //   7. write_command: mode torque, sequence + 1, leg 0 enabled, tensions of
-//      leg 0 (leg 1 zero), fault_bits from the supervisor
+//      leg 0 (leg 1 zero), fault_bits from the supervisor; then
+//      supervisor.on_write(write status) when the supervisor has it
 //   8. the gait clock advances by dt (time passes whatever happened)
 //
 // SAFE OUTPUT (any failure in 2–6): every rope of leg 0 at T_min (the lower
@@ -318,6 +319,8 @@ class ControlLoop {
     written_ = true;
     if (r.write_status != TransportStatus::kOk && r.status == LoopStatus::kOk)
       r.status = LoopStatus::kWriteFailed;
+    if constexpr (requires { supervisor_.on_write(r.write_status); })
+      (void)supervisor_.on_write(r.write_status);  // command heartbeat
 
     // 8. Time passes.
     clock_.advance(cfg_.dt_s);

@@ -1,7 +1,7 @@
 // The hook between ControlLoop and a safety supervisor (issue 7).
 //
-// ControlLoop::step() calls the supervisor exactly twice per control period,
-// whatever else happened in that period:
+// ControlLoop::step() calls the supervisor two or three times per control
+// period, whatever else happened in that period:
 //
 //   1. on_feedback(FeedbackReview) — after read_feedback and the loop's own
 //      basic checks, BEFORE the controller. kSafeOutput here means: the
@@ -11,6 +11,10 @@
 //      solver, BEFORE write_command. kSafeOutput here replaces the output by
 //      the safe one; the controller has already taken its learning step for
 //      this period (deny in on_feedback when learning must not see the data).
+//   3. on_write(TransportStatus) — only if the supervisor has this member:
+//      after write_command, with its status (the command heartbeat). Its
+//      return value is ignored by the loop: what it latches shows from the
+//      next period's on_feedback on.
 //
 // The safe output (defined by the loop, not by the supervisor): mode torque,
 // every rope of leg 0 at its preload T_min (the tension solver's lower bound),

@@ -24,9 +24,9 @@
 // blocks.md) instead of applying the preload that is this project's safe
 // output; set it when the PLC's hold is preferred.
 //
-// ControlLoop does not pass the write status to the hook: call
-// on_write(report.write_status) after each step() for the command heartbeat
-// (a lost command also shows up one period later as a stale echo).
+// on_write (after write_command; ControlLoop calls it every period): the
+// command heartbeat — consecutive failed writes latch kCommandHeartbeat (a
+// lost command also shows up one period later as a stale echo).
 #pragma once
 
 #include "rlc/loop/supervisor_hook.hpp"
