@@ -110,7 +110,7 @@ class ImpedanceBoundLaw {
                                                              : Scalar(0);  // (‖e_s‖ − δ)⁺
     const Scalar drive = config_.psi * dt_s * excess * phi1;
     Vector4 next = l_ + em * l_ + drive * phi;
-    for (int k = 0; k < 4; ++k) next[k] = detail::clamp(next[k], Scalar(0), config_.l_max[k]);
+    next = next.cwiseMax(Scalar(0)).cwiseMin(config_.l_max);  // clamp to [0, L̄]
     if (!next.allFinite()) return LearnerStatus::kInvalidInput;
     l_ = next;
     return LearnerStatus::kOk;

@@ -132,10 +132,16 @@ class PeriodicDisturbanceLearner {
   /// `phase_rate_hz` = dφ/dt ≥ 0. Joints with mask[i] = false are not updated.
   LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
                        const JointMask& mask) noexcept {
-    const LearnerStatus status = learn(phase, phase_rate_hz, e_s, dt_s, mask);
-    if (status == LearnerStatus::kOk && smoothing_ > Scalar(0))
-      smooth_crossed_nodes(phase, phase_rate_hz * dt_s, mask);
-    return status;
+    if (frozen_) return LearnerStatus::kFrozen;
+    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
+    if (!std::isfinite(phase) || !std::isfinite(phase_rate_hz) || phase_rate_hz < Scalar(0) ||
+        !e_s.allFinite())
+      return LearnerStatus::kInvalidInput;
+    const Scalar delta_phase = phase_rate_hz * dt_s;
+    if (!(delta_phase <= Scalar(1))) return LearnerStatus::kInvalidStep;
+    learn(phase, delta_phase, phase_rate_hz, e_s, dt_s, mask);
+    if (smoothing_ > Scalar(0)) smooth_crossed_nodes(phase, delta_phase, mask);
+    return LearnerStatus::kOk;
   }
 
   /// All joints updated.
@@ -200,18 +206,10 @@ class PeriodicDisturbanceLearner {
   }
 
  private:
-  // Eq. (18) over one period, with e_s held (see update()).
-  LearnerStatus learn(Scalar phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
-                      const JointMask& mask) noexcept {
-    if (frozen_) return LearnerStatus::kFrozen;
-    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
-    if (!std::isfinite(phase) || !std::isfinite(phase_rate_hz) || phase_rate_hz < Scalar(0) ||
-        !e_s.allFinite())
-      return LearnerStatus::kInvalidInput;
-    const Scalar delta_phase = phase_rate_hz * dt_s;
-    if (!(delta_phase <= Scalar(1))) return LearnerStatus::kInvalidStep;
-    const Scalar n = Scalar(basis_.size());
-    const Scalar span = delta_phase * n;  // node spacings covered
+  // Eq. (18) over one period of checked inputs, with e_s held (see update()).
+  void learn(Scalar phase, Scalar delta_phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
+             const JointMask& mask) noexcept {
+    const Scalar span = delta_phase * Scalar(basis_.size());  // node spacings covered
     if (span <= small_span_) {
       // Midpoint rule: ∫ξ_j dt ≈ ξ_j(φ + Δφ/2)·dt.
       const auto a = basis_.active(phase + Scalar(0.5) * delta_phase);
@@ -221,19 +219,18 @@ class PeriodicDisturbanceLearner {
         apply(a.index[0], a.weight[0] * dt_s, e_s, mask);
         apply(a.index[1], a.weight[1] * dt_s, e_s, mask);
       }
-      return LearnerStatus::kOk;
+      return;
     }
     const Scalar inv_rate = Scalar(1) / phase_rate_hz;
     if (span <= Scalar(1)) {
       integrate_exact(phase, delta_phase, inv_rate, e_s, mask);
-      return LearnerStatus::kOk;
+      return;
     }
     // Fallback: ⌈span⌉ ≤ N equal sub-intervals, each ≤ 1/N.
     const int pieces = static_cast<int>(std::ceil(span));
     const Scalar piece = delta_phase / Scalar(pieces);
     for (int p = 0; p < pieces; ++p)
       integrate_exact(phase + Scalar(p) * piece, piece, inv_rate, e_s, mask);
-    return LearnerStatus::kOk;
   }
 
   // The Q-filter step (file comment) at every node j/N in (φ, φ + Δφ].

@@ -62,24 +62,24 @@ class JointTrajectory {
   }
 
  private:
-  // cos(n x), sin(n x) for n = 1..H once, by angle addition, shared by all
-  // joints; then value and all three derivatives as ONE matrix–vector product
-  // of the harmonics [c; s] with a table built at construction (rows: θ, θ̇/ω,
-  // −θ̈/ω², θ⃛/ω³ of every joint; columns scaled by n, n², n³).
+  // cos(n x), sin(n x) for n = 1..H by angle addition, shared by all joints;
+  // value and all three derivatives as ONE matrix–vector product of the
+  // harmonics [cos nx; sin nx] with a table built at construction (rows: θ,
+  // θ̇/ω, −θ̈/ω², θ⃛/ω³ of every joint; columns scaled by n, n², n³), summed
+  // column by column as the recurrence produces each harmonic.
   Point at_angle(Scalar x, Scalar rate) const noexcept {
     using std::cos;
     using std::sin;
-    Harmonics h;
     const Scalar c1 = cos(x);
     const Scalar s1 = sin(x);
-    h[0] = c1;
-    h[Order] = s1;
-    for (int k = 1; k < Order; ++k) {
-      h[k] = h[k - 1] * c1 - h[Order + k - 1] * s1;
-      h[Order + k] = h[Order + k - 1] * c1 + h[k - 1] * s1;
+    Scalar cos_n = c1, sin_n = s1;  // n = 1
+    Stacked y = table_.col(0) * cos_n + table_.col(Order) * sin_n;
+    for (int k = 1; k < Order; ++k) {  // n = k + 1
+      const Scalar next_cos = cos_n * c1 - sin_n * s1;
+      sin_n = sin_n * c1 + cos_n * s1;
+      cos_n = next_cos;
+      y += table_.col(k) * cos_n + table_.col(Order + k) * sin_n;
     }
-    Stacked y = table_.col(0) * h[0];  // = table_ * h, column by column
-    for (int k = 1; k < 2 * Order; ++k) y += table_.col(k) * h[k];
     const Scalar r2 = rate * rate;
     Point p;
     p.position = a0_ + y.template segment<Dof>(0);
@@ -111,8 +111,7 @@ class JointTrajectory {
     }
   }
 
-  using Harmonics = Eigen::Matrix<Scalar, 2 * Order, 1>;  // [cos nx; sin nx]
-  using Stacked = Eigen::Matrix<Scalar, 4 * Dof, 1>;      // θ, θ̇/ω, −θ̈/ω², θ⃛/ω³
+  using Stacked = Eigen::Matrix<Scalar, 4 * Dof, 1>;  // θ, θ̇/ω, −θ̈/ω², θ⃛/ω³
   using Table = Eigen::Matrix<Scalar, 4 * Dof, 2 * Order>;
   Eigen::Matrix<Scalar, Dof, 1> a0_;
   Table table_;
