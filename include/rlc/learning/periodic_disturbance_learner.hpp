@@ -33,6 +33,10 @@
 // about (1 − 2β) per cycle and leaves constant and linear runs of k̂
 // unchanged; each new k̂_j is a convex combination of box-projected values, so
 // the bound still holds. O(1) per period (the ≤ ⌈Δφ·N⌉ nodes it crosses).
+// The price, as for any repetitive-control Q-filter: the paper's Lyapunov
+// argument (error → 0) no longer holds exactly; what is learned is the
+// disturbance seen through a slight phase-domain smoothing (default
+// scenario: RLC 0.0014° / 0.0009° RMS at cycle 20 with β = 0.05).
 #pragma once
 
 #include "rlc/basis/periodic_hat_basis.hpp"
