@@ -8,7 +8,9 @@
 #include <rlc/sim/closed_loop.hpp>
 #include <rlc/transport/big_endian.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace {
@@ -352,6 +354,50 @@ TEST(ControlLoop, RejectsBadConfig) {
   cfg = {};
   cfg.max_sequence_lag = -1;
   EXPECT_THROW(Loop(sc.controller, sc.solver, sc.plc, sc.geometry, cfg), ConfigError);
+  for (const double bad : {0.0, -0.01, std::nan("")}) {
+    cfg = {};
+    cfg.max_speed_change_per_s = bad;
+    try {
+      Loop loop(sc.controller, sc.solver, sc.plc, sc.geometry, cfg);
+      ADD_FAILURE() << "no ConfigError for max_speed_change_per_s = " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("loop.max_speed_change_per_s"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// set_target_speed: the speed moves towards the target by exactly
+// max_speed_change_per_s · dt per period (oracle: the ramp written out here),
+// the phase advances by speed · ω/2π · dt with the speed of that period (no
+// jump), and a bad target changes nothing.
+TEST(ControlLoop, TargetSpeedIsReachedAtTheRateLimitWithoutAPhaseJump) {
+  LoopScenario<double> sc;
+  auto& loop = *sc.loop;
+  const double dt = loop.config().dt_s, rate = loop.config().max_speed_change_per_s;
+  const double hz = sc.gait.omega_rad_s() / (2 * M_PI);
+  EXPECT_DOUBLE_EQ(rate, 0.2 / 30);
+  for (int k = 0; k < 100; ++k) (void)loop.step();
+  ASSERT_EQ(loop.set_target_speed(0.8), ClockStatus::kOk);
+  EXPECT_EQ(loop.target_speed(), 0.8);
+  double expected_speed = 1.0;
+  const int periods = 31000;  // 30 s of ramp, then 1 s at 0.8×
+  for (int k = 0; k < periods; ++k) {
+    const double phase_before = loop.clock().phase();
+    (void)loop.step();
+    expected_speed = std::max(0.8, expected_speed - rate * dt);
+    ASSERT_NEAR(loop.clock().speed_factor(), expected_speed, 1e-9) << "period " << k;
+    double advance = loop.clock().phase() - phase_before;
+    if (advance < 0) advance += 1;
+    ASSERT_NEAR(advance, loop.clock().speed_factor() * hz * dt, 1e-12) << "period " << k;
+  }
+  EXPECT_EQ(loop.clock().speed_factor(), 0.8);
+  for (const double bad : {std::nan(""), -0.1, 2.5}) {
+    EXPECT_EQ(loop.set_target_speed(bad), ClockStatus::kInvalidSpeed) << bad;
+    EXPECT_EQ(loop.target_speed(), 0.8);
+  }
+  (void)loop.step();
+  EXPECT_EQ(loop.clock().speed_factor(), 0.8);
 }
 
 }  // namespace

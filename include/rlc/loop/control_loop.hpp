@@ -16,6 +16,14 @@
 //      supervisor.on_write(write status) when the supervisor has it
 //   8. the gait clock advances by dt (time passes whatever happened)
 //
+// Gait speed: set_target_speed(s) changes the speed at most
+// max_speed_change_per_s (default 0.2 per 30 s, GaitSpeedRamp), applied at
+// the start of each period; φ never jumps, so what was learned stays aligned.
+// A step in speed is a step in the velocity asked of the patient's legs; the
+// rate limit also lets the learner follow the speed-dependent part of the
+// dynamics (tests/safety: every cycle of a 1.0× → 0.8× change within 3× the
+// steady error). clock().set_speed(s) is the immediate change, for tests.
+//
 // SAFE OUTPUT (any failure in 2–6): every rope of leg 0 at T_min (the lower
 // tension limit, the preload), still in torque mode, the heartbeat still
 // counting. A failure before step 4 skips the controller, so the learned
@@ -41,6 +49,7 @@
 #include "rlc/control/types.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
+#include "rlc/safety/speed_ramp.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
@@ -131,6 +140,8 @@ struct ControlLoopConfig {
   Scalar dt_s{Scalar(0.001)};  ///< control period (s)
   Scalar speed_factor{1};      ///< initial gait speed × nominal
   Scalar max_speed_factor{2};
+  /// Largest change of the speed factor per second by set_target_speed (> 0).
+  Scalar max_speed_change_per_s{GaitSpeedRamp<Scalar>::kDefaultRatePerS};
   Scalar start_phase{0};  ///< gait phase of the first period
   /// Deadline of each transport call when step() is called without one.
   std::chrono::nanoseconds io_timeout{std::chrono::microseconds(900)};
@@ -145,6 +156,7 @@ struct ControlLoopConfig {
     require_positive("loop.dt_s", dt_s);
     require_positive("loop.max_speed_factor", max_speed_factor);
     require_in_range("loop.speed_factor", speed_factor, Scalar(0), max_speed_factor);
+    require_positive("loop.max_speed_change_per_s", max_speed_change_per_s);
     require_in_range("loop.start_phase", start_phase, Scalar(0), Scalar(1));
     if (io_timeout.count() <= 0)
       detail::throw_config_error("loop.io_timeout_ns", io_timeout.count(), "must be > 0");
@@ -191,7 +203,8 @@ class ControlLoop {
         limits_(limits_of(solver, config)),
         supervisor_(std::move(supervisor)),
         clock_(Scalar(controller.trajectory().omega_rad_s()), config.speed_factor,
-               config.max_speed_factor) {
+               config.max_speed_factor),
+        speed_ramp_(config.max_speed_change_per_s, config.speed_factor) {
     clock_.reset(cfg_.start_phase);
   }
 
@@ -204,6 +217,10 @@ class ControlLoop {
   /// One control period: read before `read_deadline`, write before `write_deadline`.
   Report step(Deadline read_deadline, Deadline write_deadline) noexcept {
     const auto t0 = TransportClock::now();
+    if (ramping_) {  // this period's speed, at most max_speed_change_per_s · dt from the last
+      (void)speed_ramp_.advance(clock_, cfg_.dt_s);
+      ramping_ = !speed_ramp_.settled(clock_);
+    }
     Report r;
     r.period = period_;
     r.cycle = clock_.cycle();
@@ -329,7 +346,22 @@ class ControlLoop {
     return r;
   }
 
-  /// The gait clock (speed changes: clock().set_speed(s); phase, cycle, time).
+  /// New gait speed factor, reached at max_speed_change_per_s from the next
+  /// period on (file comment). kInvalidSpeed (nothing changes) unless finite
+  /// and in [0, max_speed_factor].
+  ClockStatus set_target_speed(Scalar speed_factor) noexcept {
+    if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0) &&
+          speed_factor <= cfg_.max_speed_factor))
+      return ClockStatus::kInvalidSpeed;
+    (void)speed_ramp_.set_target(speed_factor);
+    ramping_ = !speed_ramp_.settled(clock_);
+    return ClockStatus::kOk;
+  }
+  /// The speed factor set_target_speed is heading for.
+  Scalar target_speed() const noexcept { return speed_ramp_.target(); }
+
+  /// The gait clock (phase, cycle, time; clock().set_speed(s) changes the
+  /// speed at once — prefer set_target_speed).
   GaitPhaseClock<Scalar>& clock() noexcept { return clock_; }
   const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_; }
   Supervisor& supervisor() noexcept { return supervisor_; }
@@ -401,6 +433,8 @@ class ControlLoop {
   Limits limits_;
   Supervisor supervisor_;
   GaitPhaseClock<Scalar> clock_;
+  GaitSpeedRamp<Scalar> speed_ramp_;
+  bool ramping_{false};
   BasicFeedbackBlock<Scalar> feedback_{};
   BasicFeedbackBlock<Scalar> scratch_{};
   BasicCommandBlock<Scalar> command_{};
