@@ -266,6 +266,8 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(sa.check_plc_status, sb.check_plc_status, w + ".safety.check_plc_status");
 
   same(a.loop.max_speed_factor, b.loop.max_speed_factor, w + ".loop.max_speed_factor");
+  same(a.loop.max_speed_change_per_s, b.loop.max_speed_change_per_s,
+       w + ".loop.max_speed_change_per_s");
   same(a.loop.io_timeout_us, b.loop.io_timeout_us, w + ".loop.io_timeout_us");
   same(a.loop.max_sequence_lag, b.loop.max_sequence_lag, w + ".loop.max_sequence_lag");
   same(a.loop.safe_on_infeasible, b.loop.safe_on_infeasible, w + ".loop.safe_on_infeasible");

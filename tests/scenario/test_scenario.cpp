@@ -84,6 +84,7 @@ Scenario kitchen_sink() {
   s.safety.max_infeasible_periods = 100;
   s.safety.check_plc_status = false;
   s.loop.max_speed_factor = 1.5;
+  s.loop.max_speed_change_per_s = 0.0125;
   s.loop.io_timeout_us = 750;
   s.loop.max_sequence_lag = 1;
   s.loop.safe_on_infeasible = true;

@@ -163,6 +163,8 @@ const std::vector<BadFile>& bad_files() {
        "safety.position_lower_rad[0]", "must be below the upper limit", "position_lower_rad"},
       {"safety_zero_velocity_limit", kPatient + "[safety]\nmax_velocity_rad_s = [4.0, 0.0]\n",
        "safety.max_velocity_rad_s[1]", "must be > 0", "max_velocity_rad_s"},
+      {"zero_speed_change_rate", kPatient + "[loop]\nmax_speed_change_per_s = 0.0\n",
+       "loop.max_speed_change_per_s", "must be > 0", "max_speed_change_per_s"},
       {"negative_sequence_lag", kPatient + "[loop]\nmax_sequence_lag = -1\n",
        "loop.max_sequence_lag", "must be >= 0", "max_sequence_lag"},
       {"speed_above_loop_maximum",

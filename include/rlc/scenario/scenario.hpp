@@ -153,6 +153,8 @@ struct SafetyScenario {
 /// gait starts at phase 0 as in the simulation.
 struct LoopScenario {
   double max_speed_factor{ControlLoopConfig<double>{}.max_speed_factor};
+  /// set_target_speed's rate limit (speed factor per second).
+  double max_speed_change_per_s{ControlLoopConfig<double>{}.max_speed_change_per_s};
   std::int64_t io_timeout_us{
       std::chrono::duration_cast<std::chrono::microseconds>(ControlLoopConfig<double>{}.io_timeout)
           .count()};  ///< deadline of a transport call without one (µs)
@@ -385,6 +387,7 @@ struct Scenario {
     c.dt_s = simulation.dt_s;
     c.speed_factor = trajectory.speed_factor;
     c.max_speed_factor = loop.max_speed_factor;
+    c.max_speed_change_per_s = loop.max_speed_change_per_s;
     c.io_timeout = std::chrono::microseconds(loop.io_timeout_us);
     c.max_sequence_lag = loop.max_sequence_lag;
     c.safe_on_infeasible = loop.safe_on_infeasible;

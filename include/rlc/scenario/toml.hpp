@@ -675,10 +675,11 @@ inline void read_safety(const Table& root, Scenario& s) {
 }
 
 inline void read_loop(const Table& root, Scenario& s) {
-  const auto t = root.table(
-      "loop", {"max_speed_factor", "io_timeout_us", "max_sequence_lag", "safe_on_infeasible"});
+  const auto t = root.table("loop", {"max_speed_factor", "max_speed_change_per_s", "io_timeout_us",
+                                     "max_sequence_lag", "safe_on_infeasible"});
   if (!t) return;
   t->number("max_speed_factor", s.loop.max_speed_factor);
+  t->number("max_speed_change_per_s", s.loop.max_speed_change_per_s);
   t->integer("io_timeout_us", s.loop.io_timeout_us);
   t->integer("max_sequence_lag", s.loop.max_sequence_lag);
   t->boolean("safe_on_infeasible", s.loop.safe_on_infeasible);
@@ -1062,6 +1063,8 @@ inline std::string to_toml(const Scenario& s) {
 
   w.table("loop", "ControlLoop (plc_loop); its period is simulation.dt_s");
   w.key("max_speed_factor", toml_float(s.loop.max_speed_factor), "highest gait speed x nominal");
+  w.key("max_speed_change_per_s", toml_float(s.loop.max_speed_change_per_s),
+        "set_target_speed rate limit, 1/s");
   w.key("io_timeout_us", std::to_string(s.loop.io_timeout_us), "transport call deadline");
   w.key("max_sequence_lag", std::to_string(s.loop.max_sequence_lag), "periods of PLC echo lag");
   w.key("safe_on_infeasible", s.loop.safe_on_infeasible ? "true" : "false",
