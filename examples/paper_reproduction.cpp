@@ -12,6 +12,7 @@
 
 #include "common/cli.hpp"
 #include "common/report.hpp"
+#include "common/scenario_flags.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -33,18 +34,12 @@ int main(int argc, char** argv) try {
     return 0;
   }
   // The scenario, then the flags on top of it.
-  const bool from_file = flags.has("--scenario");
-  const std::string scenario_source = from_file ? flags.text("--scenario", "") : "builtin";
-  Scenario scenario = from_file ? load_scenario(scenario_source) : Scenario::builtin_default();
+  examples::ScenarioChoice choice = examples::scenario_from_flags(flags);
+  Scenario& scenario = choice.scenario;
+  const std::string& scenario_source = choice.source;
+  const std::string& preset = choice.preset;
   scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
   scenario.simulation.output_dir = flags.text("--out", scenario.simulation.output_dir);
-  const std::string preset = flags.text("--preset", from_file ? "scenario" : "default");
-  if (flags.has("--preset")) {
-    if (preset != "default" && preset != "paper")
-      throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
-    scenario.controller.rlc =
-        preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
-  }
   scenario.patient.height_m = flags.number("--height-m", scenario.patient.height_m, 1.0, 2.5);
   scenario.patient.mass_kg = flags.number("--mass-kg", scenario.patient.mass_kg, 20.0, 200.0);
   scenario.validate();

@@ -7,6 +7,7 @@
 
 #include "common/cli.hpp"
 #include "common/report.hpp"
+#include "common/scenario_flags.hpp"
 
 using namespace rlc;
 
@@ -21,17 +22,10 @@ int main(int argc, char** argv) try {
     flags.print_usage("patient_sweep", "RLC vs PD over the robot's patient range");
     return 0;
   }
-  const bool from_file = flags.has("--scenario");
-  Scenario scenario =
-      from_file ? load_scenario(flags.text("--scenario", "")) : Scenario::builtin_default();
+  examples::ScenarioChoice choice = examples::scenario_from_flags(flags);
+  Scenario& scenario = choice.scenario;
+  const std::string& preset = choice.preset;
   scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
-  const std::string preset = flags.text("--preset", from_file ? "scenario" : "default");
-  if (flags.has("--preset")) {
-    if (preset != "default" && preset != "paper")
-      throw examples::UsageError{"--preset must be 'default' or 'paper', got '" + preset + "'"};
-    scenario.controller.rlc =
-        preset == "paper" ? presets::paper_table2<double>() : presets::tuned_default<double>();
-  }
   scenario.validate();
   const bool as_json = flags.has("--json");
   const int cycles = scenario.simulation.cycles;

@@ -1,7 +1,8 @@
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 
-# Shared test support: the allocation counter (replaces global operator new).
+# Shared test support: the allocation counter (replaces global operator new) and
+# expect_config_error (config_error.hpp).
 add_library(rlc_test_support STATIC support/alloc_counter.cpp)
 target_include_directories(rlc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(rlc_test_support PUBLIC rlc::rlc rlc_project_options GTest::gtest Threads::Threads)

@@ -5,6 +5,7 @@
 #include <rlc/learning/learning.hpp>
 
 #include "alloc_counter.hpp"
+#include "config_error.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -311,31 +312,21 @@ TYPED_TEST(LearnerTyped, InvalidInputsChangeNothing) {
 
 TEST(LearnerConfig, ErrorsNameFieldAndValue) {
   using L = Dynamic<double>;
-  auto expect_error = [](auto make, const std::string& field, const std::string& value) {
-    try {
-      make();
-      ADD_FAILURE() << "no ConfigError for " << field;
-    } catch (const rlc::ConfigError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(field), std::string::npos) << what;
-      EXPECT_NE(what.find(value), std::string::npos) << what;
-    }
-  };
-  expect_error(
+  rlc::test::expect_config_error(
       [] {
         rlc::DisturbanceLearnerConfig<double, 2> c;
         c.gain = -1;
         L l(rlc::PeriodicHatBasis<double>(20), c);
       },
       "learner.gain", "-1");
-  expect_error(
+  rlc::test::expect_config_error(
       [] {
         rlc::DisturbanceLearnerConfig<double, 2> c;
         c.gain_per_function.assign(19, 1.0);
         L l(rlc::PeriodicHatBasis<double>(20), c);
       },
       "learner.gain_per_function.size", "19");
-  expect_error(
+  rlc::test::expect_config_error(
       [] {
         rlc::DisturbanceLearnerConfig<double, 2> c;
         c.gain_per_function.assign(3, 1.0);
@@ -343,14 +334,15 @@ TEST(LearnerConfig, ErrorsNameFieldAndValue) {
         L l(rlc::PeriodicHatBasis<double>(3), c);
       },
       "learner.gain_per_function[2]", "nan");
-  expect_error(
+  rlc::test::expect_config_error(
       [] {
         rlc::DisturbanceLearnerConfig<double, 2> c;
         c.k_max_nm[1] = 0;
         L l(rlc::PeriodicHatBasis<double>(20), c);
       },
       "learner.k_max_nm[1]", "0");
-  expect_error([] { L l(rlc::PeriodicHatBasis<double>(0), {}); }, "basis.size", "0");
+  rlc::test::expect_config_error([] { L l(rlc::PeriodicHatBasis<double>(0), {}); }, "basis.size",
+                                 "0");
 }
 
 TYPED_TEST(LearnerTyped, UpdateAndEstimateAllocateNothing) {

@@ -9,6 +9,7 @@
 #include <rlc/learning/learning.hpp>
 
 #include "alloc_counter.hpp"
+#include "config_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@
 
 namespace {
 
+using rlc::test::expect_config_error;
 using Learner = rlc::PeriodicDisturbanceLearner<double, 2, rlc::PeriodicHatBasis<double>>;
 using Coefficients = Eigen::Matrix<double, 2, Eigen::Dynamic>;
 
@@ -133,18 +135,6 @@ TEST(QFilter, WithLearningStaysWithinTheBoundAndAllocatesNothing) {
   EXPECT_LE(l.coefficients().row(0).cwiseAbs().maxCoeff(), 2.0);
   EXPECT_LE(l.coefficients().row(1).cwiseAbs().maxCoeff(), 1.0);
   EXPECT_TRUE(l.coefficients().allFinite());
-}
-
-template <typename Make>
-void expect_config_error(Make make, const std::string& field, const std::string& value) {
-  try {
-    make();
-    ADD_FAILURE() << "no ConfigError for " << field;
-  } catch (const rlc::ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(field), std::string::npos) << what;
-    EXPECT_NE(what.find(value), std::string::npos) << what;
-  }
 }
 
 TEST(NoiseRobustnessConfig, ErrorsNameFieldAndValue) {

@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 #include <alloc_counter.hpp>
+#include <config_error.hpp>
 #include <rlc/sim/closed_loop.hpp>
 #include <rlc/transport/big_endian.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -354,16 +356,14 @@ TEST(ControlLoop, RejectsBadConfig) {
   cfg = {};
   cfg.max_sequence_lag = -1;
   EXPECT_THROW(Loop(sc.controller, sc.solver, sc.plc, sc.geometry, cfg), ConfigError);
-  for (const double bad : {0.0, -0.01, std::nan("")}) {
+  const std::pair<double, const char*> bad_rates[] = {
+      {0.0, "0"}, {-0.01, "-0.01"}, {std::nan(""), "nan"}};
+  for (const auto& [bad, shown] : bad_rates) {
     cfg = {};
     cfg.max_speed_change_per_s = bad;
-    try {
-      Loop loop(sc.controller, sc.solver, sc.plc, sc.geometry, cfg);
-      ADD_FAILURE() << "no ConfigError for max_speed_change_per_s = " << bad;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("loop.max_speed_change_per_s"), std::string::npos)
-          << e.what();
-    }
+    test::expect_config_error(
+        [&] { Loop loop(sc.controller, sc.solver, sc.plc, sc.geometry, cfg); },
+        "loop.max_speed_change_per_s", shown);
   }
 }
 

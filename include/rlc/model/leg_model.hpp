@@ -62,13 +62,7 @@ class LegModel {
 
   /// C(θ, θ̇) from the Christoffel symbols of M: Ṁ − 2C is skew-symmetric.
   Matrix2 coriolis_matrix(const Vector2& q, const Vector2& dq) const noexcept {
-    const Scalar s = h_ * std::sin(q[1]);
-    Matrix2 c;
-    c(0, 0) = -s * dq[1];
-    c(0, 1) = s * (dq[1] - dq[0]);
-    c(1, 0) = s * dq[0];
-    c(1, 1) = Scalar(0);
-    return c;
+    return coriolis_matrix(trig(q), dq);
   }
 
   /// G(θ) = ∂U_g/∂θ, N·m.
@@ -242,11 +236,18 @@ class LegModel {
     return Vector2(g1_ * t.s1 + g2_ * t.s12, -g2_ * t.s12);
   }
 
-  // C θ̇ + G + E + V with C θ̇ = h sin q_knee [−q̇_knee(2q̇_hip − q̇_knee), q̇_hip²].
-  Vector2 bias(const Trig& t, const Vector2& q, const Vector2& dq) const noexcept {
+  Matrix2 coriolis_matrix(const Trig& t, const Vector2& dq) const noexcept {
     const Scalar s = h_ * t.s2;
-    const Vector2 cdq(-s * dq[1] * (Scalar(2) * dq[0] - dq[1]), s * dq[0] * dq[0]);
-    return cdq + gravity(t) + elastic(q) + viscous(dq);
+    Matrix2 c;
+    c(0, 0) = -s * dq[1];
+    c(0, 1) = s * (dq[1] - dq[0]);
+    c(1, 0) = s * dq[0];
+    c(1, 1) = Scalar(0);
+    return c;
+  }
+
+  Vector2 bias(const Trig& t, const Vector2& q, const Vector2& dq) const noexcept {
+    return coriolis_matrix(t, dq) * dq + gravity(t) + elastic(q) + viscous(dq);
   }
 
   // exp(x), continued linearly above kEndOfRangeMaxExponent (C¹).

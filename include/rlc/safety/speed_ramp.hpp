@@ -10,8 +10,10 @@
 // of larger error (about 10 % of the first-cycle error in the default
 // scenario, still ~25× below the matched PD); a rate-limited change lets the
 // learner follow: with the default 20 % in 30 s (10 gait cycles) the error of
-// every cycle stays within 2× the steady error (tests/safety). A slow change
-// is also what a patient on a treadmill needs.
+// every cycle stays within 3× the steady error (about 2× at worst, 1.5× in
+// the first cycle at 0.8×; tests/safety). Faster ramps (20 % in 1–10 s) were
+// measured above 3× in some cycle. A slow change is also what a patient on a
+// treadmill needs.
 //
 // advance() once a period before the controller; noexcept, no allocation.
 #pragma once
