@@ -11,6 +11,7 @@
 #include "rlc/learning/learning.hpp"
 #include "rlc/loop/loop.hpp"
 #include "rlc/model/model.hpp"
+#include "rlc/runtime/fixed_rate_runner.hpp"
 #include "rlc/safety/safety.hpp"
 #include "rlc/sim/sim.hpp"
 #include "rlc/trajectory/trajectory.hpp"

@@ -7,7 +7,7 @@
 #include <alloc_counter.hpp>
 #include <config_error.hpp>
 #include <rlc/sim/closed_loop.hpp>
-#include <rlc/transport/big_endian.hpp>
+#include <rlc/transport/s7/big_endian.hpp>
 
 #include <algorithm>
 #include <cmath>

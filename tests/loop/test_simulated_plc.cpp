@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 #include <alloc_counter.hpp>
 #include <rlc/sim/rk4.hpp>
-#include <rlc/transport/big_endian.hpp>
+#include <rlc/transport/s7/big_endian.hpp>
 
 #include <cmath>
 #include <cstring>

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <rlc/control/control.hpp>
+#include <rlc/learning/learned_profile.hpp>
 #include <rlc/safety/safety.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 

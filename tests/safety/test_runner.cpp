@@ -3,7 +3,7 @@
 // (granted or not) and undone. Tolerances are generous: CI machines are noisy.
 #include <gtest/gtest.h>
 
-#include <rlc/safety/fixed_rate_runner.hpp>
+#include <rlc/runtime/fixed_rate_runner.hpp>
 
 #include "alloc_counter.hpp"
 

@@ -1,7 +1,7 @@
 // A scripted S7 peer on 127.0.0.1 for client tests that a Snap7 server cannot
 // stage: refused ISO connects, fragmented or trickled replies, late replies,
 // wrong PDU references, header error classes. Its framing is written here
-// from the wire format, independently of rlc/transport/s7_protocol.hpp.
+// from the wire format, independently of rlc/transport/s7/s7_protocol.hpp.
 #pragma once
 
 #include <arpa/inet.h>

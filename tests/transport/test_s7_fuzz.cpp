@@ -4,7 +4,7 @@
 // Every frame sits in an exactly sized heap block, so ASan (RLC_SANITIZE=ON)
 // catches any read past its end. Each parser must return a status; whatever
 // it accepts must satisfy the wire-format invariants checked here.
-#include "rlc/transport/s7_protocol.hpp"
+#include "rlc/transport/s7/s7_protocol.hpp"
 
 #include <gtest/gtest.h>
 

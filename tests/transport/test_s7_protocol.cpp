@@ -1,6 +1,6 @@
 // S7 frame builders and reply parsers against frames written by hand from
 // the wire format (shared/reference/s7-protocol.md).
-#include "rlc/transport/s7_protocol.hpp"
+#include "rlc/transport/s7/s7_protocol.hpp"
 
 #include <gtest/gtest.h>
 

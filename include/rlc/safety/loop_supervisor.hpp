@@ -29,9 +29,9 @@
 // lost command also shows up one period later as a stale echo).
 #pragma once
 
+#include "rlc/loop/soft_start.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
 #include "rlc/safety/safety_supervisor.hpp"
-#include "rlc/safety/soft_start.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 #include "rlc/transport/data_blocks.hpp"
 

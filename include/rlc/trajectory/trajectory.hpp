@@ -7,3 +7,4 @@
 #include "rlc/trajectory/phase_clock.hpp"
 #include "rlc/trajectory/presets.hpp"
 #include "rlc/trajectory/range_of_motion.hpp"
+#include "rlc/trajectory/speed_ramp.hpp"

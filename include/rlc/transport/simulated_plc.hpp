@@ -49,9 +49,10 @@
 #include "rlc/model/measurement_noise.hpp"
 #include "rlc/sim/rk4.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
-#include "rlc/transport/big_endian.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
+#include "rlc/transport/s7/big_endian.hpp"
+#include "rlc/transport/s7/data_block_codec.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <Eigen/Core>

@@ -30,9 +30,9 @@
 // so a crash never leaves a half-written profile under the final name.
 #pragma once
 
+#include "rlc/core/crc32.hpp"
 #include "rlc/core/math.hpp"
 #include "rlc/learning/status.hpp"
-#include "rlc/safety/crc32.hpp"
 
 #include <Eigen/Core>
 

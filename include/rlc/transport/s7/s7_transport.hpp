@@ -5,7 +5,8 @@
 
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
-#include "rlc/transport/s7_client.hpp"
+#include "rlc/transport/s7/data_block_codec.hpp"
+#include "rlc/transport/s7/s7_client.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <cstdint>

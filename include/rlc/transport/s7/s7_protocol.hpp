@@ -8,7 +8,7 @@
 // S7Client drives them over a socket; the fuzz test drives them directly.
 #pragma once
 
-#include "rlc/transport/big_endian.hpp"
+#include "rlc/transport/s7/big_endian.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <cstddef>

@@ -19,7 +19,7 @@
 #pragma once
 
 #include "rlc/core/validation.hpp"
-#include "rlc/transport/s7_protocol.hpp"
+#include "rlc/transport/s7/s7_protocol.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <arpa/inet.h>

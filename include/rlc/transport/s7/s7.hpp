@@ -1,0 +1,9 @@
+// S7 transport: the data blocks' S7 byte layout and codec, the S7 protocol
+// (ISO-on-TCP), the S7 client and the S7 PlcTransport (POSIX sockets).
+#pragma once
+
+#include "rlc/transport/s7/big_endian.hpp"
+#include "rlc/transport/s7/data_block_codec.hpp"
+#include "rlc/transport/s7/s7_client.hpp"
+#include "rlc/transport/s7/s7_protocol.hpp"
+#include "rlc/transport/s7/s7_transport.hpp"
