@@ -6,7 +6,7 @@
 
 #include "latency.hpp"
 
-#include <rlc/transport/transport.hpp>
+#include <rlc/transport/s7/s7.hpp>
 
 #include <algorithm>
 #include <array>

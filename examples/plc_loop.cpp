@@ -13,7 +13,7 @@
 #include <rlc/loop/loop.hpp>
 #include <rlc/rlc.hpp>
 #include <rlc/scenario/toml.hpp>
-#include <rlc/transport/simulated_plc.hpp>
+#include <rlc/transport/s7/simulated_plc.hpp>
 
 #include "common/cli.hpp"
 #include "common/report.hpp"

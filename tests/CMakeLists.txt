@@ -20,24 +20,31 @@ function(rlc_add_test name)
 endfunction()
 
 # One folder per component, each with its own CMakeLists.txt.
-foreach(component trajectory basis learning control model sim cable transport loop safety scenario mujoco examples)
+foreach(component structure trajectory basis learning control model sim cable transport loop safety scenario mujoco examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
 endforeach()
 
 # Packaging: install into a scratch prefix, then build and run an outside
-# project against it with find_package(rlc 0.1 CONFIG REQUIRED).
+# project against it with find_package(rlc 0.1 CONFIG REQUIRED COMPONENTS ...):
+# one consumer per component this build has (RLC_COMPONENTS).
 set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/cmake_import/prefix)
 set(_consumer ${CMAKE_CURRENT_BINARY_DIR}/cmake_import/build)
 add_test(NAME packaging.install
   COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_prefix})
+string(REPLACE ";" "," _components "${RLC_COMPONENTS}")
 add_test(NAME packaging.consumer_configure
   COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake_import -B ${_consumer}
           -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
-          -DCMAKE_BUILD_TYPE=Release)
+          -DCMAKE_BUILD_TYPE=Release -DRLC_CONSUMER_COMPONENTS=${_components})
 add_test(NAME packaging.consumer_build COMMAND ${CMAKE_COMMAND} --build ${_consumer})
 add_test(NAME packaging.consumer_run COMMAND ${_consumer}/rlc_consumer)
+foreach(component IN LISTS RLC_COMPONENTS)
+  add_test(NAME packaging.consumer_run_${component} COMMAND ${_consumer}/rlc_consumer_${component})
+  set_tests_properties(packaging.consumer_run_${component} PROPERTIES
+    FIXTURES_REQUIRED rlc_consumer_built LABELS packaging)
+endforeach()
 set_tests_properties(packaging.install PROPERTIES FIXTURES_SETUP rlc_installed LABELS packaging)
 set_tests_properties(packaging.consumer_configure PROPERTIES
   FIXTURES_REQUIRED rlc_installed FIXTURES_SETUP rlc_consumer_configured LABELS packaging)

@@ -16,7 +16,7 @@
 #include <rlc/loop/loop.hpp>
 #include <rlc/safety/safety.hpp>
 #include <rlc/trajectory/trajectory.hpp>
-#include <rlc/transport/simulated_plc.hpp>
+#include <rlc/transport/s7/simulated_plc.hpp>
 
 #include "alloc_counter.hpp"
 

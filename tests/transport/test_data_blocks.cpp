@@ -1,5 +1,5 @@
 // Command/feedback data blocks: wire encoding, documented offsets, validation.
-#include "rlc/transport/transport.hpp"
+#include "rlc/transport/s7/s7.hpp"
 
 #include "alloc_counter.hpp"
 

@@ -1,5 +1,5 @@
 // S7Client against the scripted loopback peer (fake_s7_peer.hpp).
-#include "rlc/transport/transport.hpp"
+#include "rlc/transport/s7/s7.hpp"
 
 #include "alloc_counter.hpp"
 #include "fake_s7_peer.hpp"

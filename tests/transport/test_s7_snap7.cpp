@@ -1,7 +1,7 @@
 // S7Client / S7Transport against a real Snap7 server (node-snap7) on loopback.
 // Every test starts its own server on its own port. Prerequisite:
 // `bash tests/transport/snap7_server/install.sh` (the tests FAIL without it).
-#include "rlc/transport/transport.hpp"
+#include "rlc/transport/s7/s7.hpp"
 
 #include "alloc_counter.hpp"
 #include "snap7_server_process.hpp"

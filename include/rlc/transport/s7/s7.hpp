@@ -1,5 +1,6 @@
 // S7 transport: the data blocks' S7 byte layout and codec, the S7 protocol
-// (ISO-on-TCP), the S7 client and the S7 PlcTransport (POSIX sockets).
+// (ISO-on-TCP), the S7 client and PlcTransport (POSIX sockets), and the
+// stand-in S7 PLC. CMake: rlc::s7.
 #pragma once
 
 #include "rlc/transport/s7/big_endian.hpp"
@@ -7,3 +8,5 @@
 #include "rlc/transport/s7/s7_client.hpp"
 #include "rlc/transport/s7/s7_protocol.hpp"
 #include "rlc/transport/s7/s7_transport.hpp"
+#include "rlc/transport/s7/simulated_plc.hpp"
+#include "rlc/transport/transport.hpp"

@@ -1,0 +1,2 @@
+// Fixture for structure.detects_unplaced_folder: a folder without a room.
+#pragma once
