@@ -29,6 +29,38 @@ target_include_directories(rlc INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rlc INTERFACE Eigen3::Eigen)
 
+# Optional parts, each its own target (and find_package component):
+#   rlc::s7       the S7 link and the fixed-rate runner: POSIX sockets, threads
+#   rlc::scenario scenario files (rlc/scenario/toml.hpp): toml++; uses rlc::s7
+#   rlc::mujoco   the MuJoCo plant (rlc/mujoco/mujoco.hpp): MuJoCo
+# rlc::rlc itself is the header-only math core (Eigen only).
+find_package(Threads REQUIRED)
+add_library(rlc_s7 INTERFACE)
+add_library(rlc::s7 ALIAS rlc_s7)
+set_target_properties(rlc_s7 PROPERTIES EXPORT_NAME s7)
+target_link_libraries(rlc_s7 INTERFACE rlc Threads::Threads)
+set(RLC_COMPONENTS s7)
+
+find_package(tomlplusplus 3 QUIET)
+if(TARGET tomlplusplus::tomlplusplus)
+  add_library(rlc_scenario INTERFACE)
+  add_library(rlc::scenario ALIAS rlc_scenario)
+  set_target_properties(rlc_scenario PROPERTIES EXPORT_NAME scenario)
+  target_link_libraries(rlc_scenario INTERFACE rlc_s7 tomlplusplus::tomlplusplus)
+  list(APPEND RLC_COMPONENTS scenario)
+endif()
+
+find_package(mujoco QUIET)
+if(TARGET mujoco::mujoco)
+  include(cmake/rlcMujocoIncludeFix.cmake)
+  add_library(rlc_mujoco INTERFACE)
+  add_library(rlc::mujoco ALIAS rlc_mujoco)
+  set_target_properties(rlc_mujoco PROPERTIES EXPORT_NAME mujoco)
+  target_link_libraries(rlc_mujoco INTERFACE rlc mujoco::mujoco)
+  list(APPEND RLC_COMPONENTS mujoco)
+endif()
+message(STATUS "rlc: components ${RLC_COMPONENTS}")
+
 # Warning and sanitizer flags for everything this project builds itself
 # (never propagated to users of the installed package).
 add_library(rlc_project_options INTERFACE)
@@ -45,6 +77,14 @@ if(RLC_INSTALL)
   install(TARGETS rlc EXPORT rlcTargets)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT rlcTargets NAMESPACE rlc:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/rlc)
+  # One export set per component: rlcConfig.cmake loads a component's targets
+  # only after finding that component's dependencies.
+  foreach(component IN LISTS RLC_COMPONENTS)
+    install(TARGETS rlc_${component} EXPORT rlc_${component}Targets)
+    install(EXPORT rlc_${component}Targets NAMESPACE rlc::
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/rlc)
+  endforeach()
+  install(FILES cmake/rlcMujocoIncludeFix.cmake DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/rlc)
   configure_package_config_file(cmake/rlcConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/rlcConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/rlc)
