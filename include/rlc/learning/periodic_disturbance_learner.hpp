@@ -26,17 +26,14 @@
 // (the leg's inertia filters them out of e_s), so measurement noise — and,
 // more slowly, the residual error of a noise-free run — makes them random-walk
 // cycle after cycle until the projection stops them, and the tracking error
-// creeps up with them. Measured on the default leg, tuned gains with ψ = 0,
-// σ_θ = 0.1°: hip k̂ moves 29 N·m RMS between cycles 20 and 1000 and the error
-// grows 2.5×; noise-free the error still doubles from cycle 20 to 300. With
-// β = 0.05: 1.2 N·m, and no growth. The filter damps the alternating mode by
+// creeps up with them (figures: BENCHMARKS.md, "Measured behaviour"; tests/
+// learning/test_noise_robustness.cpp). The filter damps the alternating mode by
 // about (1 − 2β) per cycle and leaves constant and linear runs of k̂
 // unchanged; each new k̂_j is a convex combination of box-projected values, so
 // the bound still holds. O(1) per period (the ≤ ⌈Δφ·N⌉ nodes it crosses).
 // The price, as for any repetitive-control Q-filter: the paper's Lyapunov
 // argument (error → 0) no longer holds exactly; what is learned is the
-// disturbance seen through a slight phase-domain smoothing (default
-// scenario: RLC 0.0014° / 0.0009° RMS at cycle 20 with β = 0.05).
+// disturbance seen through a slight phase-domain smoothing.
 #pragma once
 
 #include "rlc/basis/periodic_hat_basis.hpp"

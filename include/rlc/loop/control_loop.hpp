@@ -21,8 +21,8 @@
 // the start of each period; φ never jumps, so what was learned stays aligned.
 // A step in speed is a step in the velocity asked of the patient's legs; the
 // rate limit also lets the learner follow the speed-dependent part of the
-// dynamics (tests/safety: every cycle of a 1.0× → 0.8× change within 3× the
-// steady error). clock().set_speed(s) is the immediate change, for tests.
+// dynamics (bound tested in tests/safety). clock().set_speed(s) is the
+// immediate change, for tests.
 //
 // SAFE OUTPUT (any failure in 2–6): every rope of leg 0 at T_min (the lower
 // tension limit, the preload), still in torque mode, the heartbeat still

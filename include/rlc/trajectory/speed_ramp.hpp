@@ -6,14 +6,10 @@
 // across a speed change. What it cannot carry over is the part of the learned
 // k̂ that compensated speed-dependent dynamics — inertia and Coriolis terms
 // ∝ speed², viscous friction ∝ speed (F of eq. 9 is learned together with D
-// by eq. 18). An abrupt 1.0× → 0.8× change therefore costs one or two cycles
-// of larger error (about 10 % of the first-cycle error in the default
-// scenario, still ~25× below the matched PD); a rate-limited change lets the
-// learner follow: with the default 20 % in 30 s (10 gait cycles) the error of
-// every cycle stays within 3× the steady error (about 2× at worst, 1.5× in
-// the first cycle at 0.8×; tests/safety). Faster ramps (20 % in 1–10 s) were
-// measured above 3× in some cycle. A slow change is also what a patient on a
-// treadmill needs.
+// by eq. 18). An abrupt change therefore costs a cycle or two of larger error;
+// a rate-limited one lets the learner follow (the bound is tested in
+// tests/safety/test_closed_loop.cpp, figures in BENCHMARKS.md). A slow change
+// is also what a patient on a treadmill needs.
 //
 // advance() once a period before the controller; noexcept, no allocation.
 #pragma once

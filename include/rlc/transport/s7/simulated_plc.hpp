@@ -23,10 +23,9 @@
 //   over the step, as the direct simulation holds τ (zero-order hold of the
 //   joint torque). With structure_per_stage = true it is re-evaluated at every
 //   RK4 stage instead (tensions held, posture-dependent torque: the internal
-//   preload stiffness ∂(A′T)/∂θ then acts within the step too). For the
-//   default scenario that changes the per-cycle RMS tracking error by < 1 %
-//   over 20 cycles; the default keeps the loop directly comparable
-//   with simulate() (tests/loop: agreement to ~2e-5 relative).
+//   preload stiffness ∂(A′T)/∂θ then acts within the step too). The default
+//   keeps the loop directly comparable with simulate() (agreement tested in
+//   tests/loop; figures in BENCHMARKS.md).
 // - Time starts with the first command: reads before any command report the
 //   initial state and do not integrate (the PLC waited with the leg at rest).
 // - Modes: torque = setpoints of leg 0 (if its enable bit is set, else
