@@ -2,13 +2,15 @@
 // (eq. 3) integrated by RK4 with the torque held over each 1 ms period, a gait
 // phase clock whose speed the test may change at any period
 // (GaitPhaseClock::set_speed: φ does not jump), a disturbance scale, and an
-// encoder-like sensor. simulate() runs the whole run at one speed; the tests
-// here need changes mid-run, so they drive this bench period by period.
+// encoder-like sensor; the leg is the library's RigidLegPlant (sim/), the
+// plant simulate() and the stand-in PLC use. simulate() runs the whole run at
+// one speed; the tests here need changes mid-run, so they drive this bench
+// period by period.
 #pragma once
 
 #include <rlc/control/types.hpp>
 #include <rlc/model/model.hpp>
-#include <rlc/sim/rk4.hpp>
+#include <rlc/sim/leg_plant.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 
 #include <Eigen/Core>
@@ -80,31 +82,34 @@ class LegBench {
   using State = LegModel<double>::State;
 
   explicit LegBench(double omega_rad_s, double dt_s = 1e-3)
-      : leg_(LegParameters<double>::default_scenario()), clock_(omega_rad_s, 1.0, 2.0), dt_(dt_s) {}
+      : plant_(LegModel<double>(LegParameters<double>::default_scenario()),
+               PeriodicStepDisturbance<double>{}, GaitPhaseClock<double>(omega_rad_s, 1.0, 2.0)),
+        dt_(dt_s) {}
 
-  void set_state(const Vector2& q, const Vector2& dq) { x_ << q, dq; }
+  void set_state(const Vector2& q, const Vector2& dq) { plant_.set_state(q, dq); }
   template <typename Trajectory>
   void start_on(const Trajectory& t) {
-    const auto p = t.at_phase(0.0, clock_.speed_factor());
-    x_ << p.position, p.velocity;
+    const auto p = t.at_phase(0.0, plant_.clock().speed_factor());
+    plant_.set_state(p.position, p.velocity);
   }
-  GaitPhaseClock<double>& clock() noexcept { return clock_; }
-  const State& state() const noexcept { return x_; }
+  GaitPhaseClock<double>& clock() noexcept { return plant_.clock(); }
+  const State& state() const noexcept { return plant_.state(); }
   double dt() const noexcept { return dt_; }
   /// Multiplies the plant's disturbance (1 = default scenario).
-  void set_disturbance_scale(double s) noexcept { scale_ = s; }
+  void set_disturbance_scale(double s) noexcept { plant_.set_disturbance_scale(s); }
   void set_sensor(EncoderSensor* s) noexcept { sensor_ = s; }
 
   /// One period: measure, controller (Scalar S), RK4 with τ held, clock.
   template <typename S, typename Controller>
   BenchSample step(Controller& c) {
     using V = Eigen::Matrix<S, 2, 1>;
+    const GaitPhaseClock<double>& clock = plant_.clock();
     BenchSample b;
-    b.phase = clock_.phase();
-    b.cycle = clock_.cycle();
-    b.time_s = clock_.elapsed_s();
-    b.q = x_.head<2>();
-    b.dq = x_.tail<2>();
+    b.phase = clock.phase();
+    b.cycle = clock.cycle();
+    b.time_s = clock.elapsed_s();
+    b.q = plant_.position_rad();
+    b.dq = plant_.velocity_rad_s();
     if (sensor_)
       sensor_->measure(b.q, b.dq, b.q_meas, b.dq_meas);
     else {
@@ -113,7 +118,7 @@ class LegBench {
     }
     ControlInput<S, 2> in;
     in.phase = S(b.phase);
-    in.speed_factor = S(clock_.speed_factor());
+    in.speed_factor = S(clock.speed_factor());
     in.time_s = S(b.time_s);
     in.dt_s = S(dt_);
     in.position_rad = b.q_meas.cast<S>();
@@ -121,23 +126,13 @@ class LegBench {
     const auto out = c.update(in);
     b.status = out.status;
     b.torque_nm = V(out.torque_nm).template cast<double>();
-    const double phase = b.phase, rate = clock_.phase_rate_hz();
-    const Vector2 tau = b.torque_nm;
-    const auto f = [&](double s, const State& xs) noexcept {
-      return leg_.state_derivative(xs, tau - scale_ * dist_(phase + rate * s));
-    };
-    x_ = rk4_step(f, x_, 0.0, dt_);
-    clock_.advance(dt_);
+    plant_.step_held(b.torque_nm, dt_);  // τ held over the period
     return b;
   }
 
  private:
-  LegModel<double> leg_;
-  PeriodicStepDisturbance<double> dist_{};
-  GaitPhaseClock<double> clock_;
+  RigidLegPlant<double, PeriodicStepDisturbance<double>> plant_;
   double dt_;
-  State x_{State::Zero()};
-  double scale_{1};
   EncoderSensor* sensor_{nullptr};
 };
 

@@ -15,6 +15,7 @@
 #include "rlc/model/leg_model.hpp"
 #include "rlc/model/leg_parameters.hpp"
 #include "rlc/mujoco/mjcf.hpp"
+#include "rlc/sim/leg_plant.hpp"
 
 #include <mujoco/mujoco.h>
 #include <Eigen/Core>
@@ -242,5 +243,7 @@ class MujocoLegPlant {
   std::array<int, 2> qpos_{}, dof_{};
   std::array<int, static_cast<std::size_t>(Ropes)> tendon_{}, actuator_{};
 };
+
+static_assert(LegPlant<MujocoLegPlant<6>>);
 
 }  // namespace rlc

@@ -11,7 +11,7 @@
 #include "rlc/core/validation.hpp"
 #include "rlc/model/leg_model.hpp"
 #include "rlc/model/measurement_noise.hpp"
-#include "rlc/sim/rk4.hpp"
+#include "rlc/sim/leg_plant.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
 
 #include <Eigen/Core>
@@ -111,28 +111,28 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
                                   std::type_identity_t<MeasurementNoise<Scalar>>* noise = nullptr,
                                   Observer&& observer = Observer{}) {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
-  using State = typename LegModel<Scalar>::State;
   require_positive("simulation.dt_s", settings.dt_s);
   if (settings.cycles < 1)
     detail::throw_config_error("simulation.cycles", settings.cycles, "must be >= 1");
 
-  GaitPhaseClock<Scalar> clock(
-      trajectory.omega_rad_s(), settings.speed_factor,
-      settings.speed_factor > Scalar(2) ? settings.speed_factor : Scalar(2));
+  RigidLegPlant<Scalar, detail::DisturbanceRef<Disturbance>> plant(
+      leg, detail::DisturbanceRef<Disturbance>{&disturbance},
+      GaitPhaseClock<Scalar>(
+          trajectory.omega_rad_s(), settings.speed_factor,
+          settings.speed_factor > Scalar(2) ? settings.speed_factor : Scalar(2)));
+  GaitPhaseClock<Scalar>& clock = plant.clock();  // the true phase, also the controller's
   SimulationResult<Scalar> result;
   result.cycles.resize(static_cast<std::size_t>(settings.cycles));
 
   const auto start = trajectory.at_phase(Scalar(0), settings.speed_factor);
-  State x;
-  x << start.position, start.velocity;
+  plant.set_state(start.position, start.velocity);
 
   CycleMetricsAccumulator<Scalar> metrics;
   const Scalar dt = settings.dt_s;
   while (clock.cycle() < settings.cycles) {
     const auto c = static_cast<std::size_t>(clock.cycle());
     const Scalar phase = clock.phase();
-    const Scalar rate = clock.phase_rate_hz();
-    const Vector2 q = x.template head<2>(), dq = x.template tail<2>();
+    const Vector2 q = plant.position_rad(), dq = plant.velocity_rad_s();
 
     ControlInput<Scalar, 2> in;
     in.phase = phase;
@@ -158,15 +158,11 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
                                       desired.velocity, q, dq, tau, out.status});
 
     // Plant over [t, t + dt] with τ held; the disturbance follows the phase.
-    const auto f = [&](Scalar s, const State& xs) noexcept {
-      return leg.state_derivative(xs, tau - disturbance(phase + rate * s));
-    };
-    x = rk4_step(f, x, Scalar(0), dt);
-    clock.advance(dt);
+    plant.step_held(tau, dt);
     ++result.periods;
 
     if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);
-    if (!x.allFinite()) {
+    if (!plant.state().allFinite()) {
       result.diverged = true;
       break;
     }

@@ -46,7 +46,7 @@
 #include "rlc/model/disturbance.hpp"
 #include "rlc/model/leg_model.hpp"
 #include "rlc/model/measurement_noise.hpp"
-#include "rlc/sim/rk4.hpp"
+#include "rlc/sim/leg_plant.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
@@ -123,11 +123,11 @@ class SimulatedPlc {
   /// Validates (throws ConfigError naming the field).
   explicit SimulatedPlc(const Config& config, const Disturbance& disturbance = Disturbance{})
       : cfg_(validated(config)),
-        leg_(cfg_.leg),
-        disturbance_(disturbance),
-        noise_(cfg_.noise),
-        clock_(cfg_.omega_rad_s, cfg_.speed_factor,
-               cfg_.speed_factor > Scalar(2) ? cfg_.speed_factor : Scalar(2)) {
+        plant_(
+            LegModel<Scalar>(cfg_.leg), disturbance,
+            GaitPhaseClock<Scalar>(cfg_.omega_rad_s, cfg_.speed_factor,
+                                   cfg_.speed_factor > Scalar(2) ? cfg_.speed_factor : Scalar(2))),
+        noise_(cfg_.noise) {
     reset();
   }
 
@@ -208,14 +208,14 @@ class SimulatedPlc {
   /// The next `n` feedback blocks carry a NaN REAL as leg 0's hip angle.
   void inject_nan(int n = 1) noexcept { nan_reads_ = n > 0 ? n : 0; }
   /// D(φ) of the plant is multiplied by `scale` from now on (1 = nominal).
-  void set_disturbance_scale(Scalar scale) noexcept { disturbance_scale_ = scale; }
+  void set_disturbance_scale(Scalar scale) noexcept { plant_.set_disturbance_scale(scale); }
   /// Gait speed of the plant's true phase (the controller's clock must follow).
-  ClockStatus set_speed_factor(Scalar s) noexcept { return clock_.set_speed(s); }
+  ClockStatus set_speed_factor(Scalar s) noexcept { return plant_.clock().set_speed(s); }
 
   /// Back to the initial state, no command received, counters zero.
   void reset() noexcept {
-    x_ << cfg_.initial_position_rad, cfg_.initial_velocity_rad_s;
-    clock_.reset(cfg_.start_phase);
+    plant_.set_state(cfg_.initial_position_rad, cfg_.initial_velocity_rad_s);
+    plant_.clock().reset(cfg_.start_phase);
     applied_.setConstant(cfg_.preload_n);
     received_ = BasicCommandBlock<Scalar>{};
     command_bytes_ = CommandBuffer{};
@@ -228,7 +228,7 @@ class SimulatedPlc {
     frozen_ = false;
     drop_replies_ = drop_commands_ = nan_reads_ = 0;
     spike_.setZero();
-    disturbance_scale_ = Scalar(1);
+    plant_.set_disturbance_scale(Scalar(1));
     noise_.reseed(cfg_.noise.seed);
     build_feedback_bytes();
   }
@@ -237,11 +237,13 @@ class SimulatedPlc {
 
   const Config& config() const noexcept { return cfg_; }
   /// True plant state [θ, θ̇] (rad, rad/s).
-  const State& state() const noexcept { return x_; }
-  Vector2 position_rad() const noexcept { return x_.template head<2>(); }
-  Vector2 velocity_rad_s() const noexcept { return x_.template tail<2>(); }
+  const State& state() const noexcept { return plant_.state(); }
+  Vector2 position_rad() const noexcept { return plant_.position_rad(); }
+  Vector2 velocity_rad_s() const noexcept { return plant_.velocity_rad_s(); }
   /// The plant's true gait phase clock.
-  const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_; }
+  const GaitPhaseClock<Scalar>& clock() const noexcept { return plant_.clock(); }
+  /// The simulated leg (model, disturbance, RK4, true phase).
+  const RigidLegPlant<Scalar, Disturbance>& plant() const noexcept { return plant_; }
   /// Rope tensions the drives apply now (N).
   const Ropes& applied_tensions_n() const noexcept { return applied_; }
   /// Last command as the PLC decoded it from the bytes.
@@ -253,7 +255,7 @@ class SimulatedPlc {
   bool setpoint_clamped() const noexcept { return clamped_; }
   /// Joint torque the ropes produce at the true posture, A′(θ)T (N·m).
   Vector2 rope_torque_nm() const noexcept {
-    return structure_matrix(cfg_.geometry, Vector2(x_.template head<2>())) * applied_;
+    return structure_matrix(cfg_.geometry, plant_.position_rad()) * applied_;
   }
 
  private:
@@ -265,21 +267,16 @@ class SimulatedPlc {
   void integrate_period() noexcept {
     const Scalar h = cfg_.period_s / Scalar(cfg_.substeps);
     for (int k = 0; k < cfg_.substeps; ++k) {
-      const Scalar phase0 = clock_.phase();
-      const Scalar rate = clock_.phase_rate_hz();
       const Vector2 tau_held =
-          structure_matrix(cfg_.geometry, Vector2(x_.template head<2>())) * applied_;
-      const auto f = [&](Scalar s, const State& xs) noexcept {
-        const Vector2 tau =
-            cfg_.structure_per_stage
-                ? Vector2(structure_matrix(cfg_.geometry, Vector2(xs.template head<2>())) *
-                          applied_)
-                : tau_held;
-        return leg_.state_derivative(xs,
-                                     tau - disturbance_scale_ * disturbance_(phase0 + rate * s));
-      };
-      x_ = rk4_step(f, x_, Scalar(0), h);
-      clock_.advance(h);
+          structure_matrix(cfg_.geometry, Vector2(plant_.state().template head<2>())) * applied_;
+      plant_.step(
+          [&](const State& xs) noexcept {
+            return cfg_.structure_per_stage
+                       ? Vector2(structure_matrix(cfg_.geometry, Vector2(xs.template head<2>())) *
+                                 applied_)
+                       : tau_held;
+          },
+          h);
     }
   }
 
@@ -296,7 +293,7 @@ class SimulatedPlc {
     fb.status_word = status;
     fb.leg_valid_mask = 1u;
     fb.fault_bits = fault_bits_;
-    const Vector2 q = x_.template head<2>(), dq = x_.template tail<2>();
+    const Vector2 q = plant_.position_rad(), dq = plant_.velocity_rad_s();
     auto& leg = fb.leg[0];
     if (noise_.enabled()) {
       noise_.apply(q, dq, leg.joint_angle_rad, leg.joint_velocity_rad_s);
@@ -314,11 +311,8 @@ class SimulatedPlc {
   }
 
   Config cfg_;
-  LegModel<Scalar> leg_;
-  Disturbance disturbance_;
+  RigidLegPlant<Scalar, Disturbance> plant_;
   MeasurementNoise<Scalar> noise_;
-  GaitPhaseClock<Scalar> clock_;
-  State x_{State::Zero()};
   Ropes applied_{Ropes::Zero()};
   BasicCommandBlock<Scalar> received_{};
   CommandBuffer command_bytes_{};
@@ -334,9 +328,9 @@ class SimulatedPlc {
   int drop_commands_{0};
   int nan_reads_{0};
   Vector2 spike_{Vector2::Zero()};
-  Scalar disturbance_scale_{1};
 };
 
+static_assert(LegPlant<RigidLegPlant<double, PeriodicStepDisturbance<double>>>);
 static_assert(PlcTransport<SimulatedPlc<double>, double>);
 static_assert(PlcTransport<SimulatedPlc<float>, float>);
 
