@@ -13,6 +13,8 @@
 #include <rlc/sim/leg_plant.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -126,7 +128,7 @@ class LegBench {
     const auto out = c.update(in);
     b.status = out.status;
     b.torque_nm = V(out.torque_nm).template cast<double>();
-    plant_.step_held(b.torque_nm, dt_);  // τ held over the period
+    EXPECT_EQ(plant_.step_held(b.torque_nm, dt_), ClockStatus::kOk);  // τ held over the period
     return b;
   }
 

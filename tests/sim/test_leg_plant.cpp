@@ -34,7 +34,7 @@ TEST(RigidLegPlant, StagesSampleTheDisturbanceAtTheirPhaseAndTheClockAdvances) {
       default_leg(), RecordingDisturbance{&phases}, rlc::GaitPhaseClock<double>(omega));
   plant.clock().reset(0.25);
   const double phi0 = plant.clock().phase(), rate = plant.clock().phase_rate_hz();
-  plant.step_held(V2(1.0, 2.0), h);
+  ASSERT_EQ(plant.step_held(V2(1.0, 2.0), h), rlc::ClockStatus::kOk);
   ASSERT_EQ(phases.size(), 4u);  // RK4: t, t + h/2 (twice), t + h
   EXPECT_DOUBLE_EQ(phases[0], phi0);
   EXPECT_DOUBLE_EQ(phases[1], phi0 + rate * h / 2);
@@ -58,8 +58,8 @@ TEST(RigidLegPlant, DisturbanceScaleActsOnDOnly) {
   scaled.set_state(q, dq);
   shifted.set_state(q, dq);
   for (int k = 0; k < 50; ++k) {
-    scaled.step_held(tau, 1e-3);
-    shifted.step_held(tau + (1 - scale) * V2(c, -c), 1e-3);
+    ASSERT_EQ(scaled.step_held(tau, 1e-3), rlc::ClockStatus::kOk);
+    ASSERT_EQ(shifted.step_held(tau + (1 - scale) * V2(c, -c), 1e-3), rlc::ClockStatus::kOk);
   }
   EXPECT_LT((scaled.state() - shifted.state()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_GT((scaled.state().head<2>() - q).norm(), 1e-3);  // it did move
@@ -77,7 +77,8 @@ TEST(RigidLegPlant, PerStageTorqueSeesTheStageState) {
   plant.set_state(q, dq);
   const double k = 40.0, h = 2e-3;
   using State = rlc::LegModel<double>::State;
-  plant.step([&](const State& xs) { return V2(-k * xs.head<2>()); }, h);
+  ASSERT_EQ(plant.step([&](const State& xs) { return V2(-k * xs.head<2>()); }, h),
+            rlc::ClockStatus::kOk);
 
   // Oracle: classic RK4 written out on ẋ = f(x) with the spring inside f.
   const auto f = [&](const State& x) { return leg.state_derivative(x, V2(-k * x.head<2>())); };
@@ -91,7 +92,7 @@ TEST(RigidLegPlant, PerStageTorqueSeesTheStageState) {
   rlc::RigidLegPlant<double, RecordingDisturbance> held(leg, RecordingDisturbance{&phases, 0.0},
                                                         rlc::GaitPhaseClock<double>(2.0));
   held.set_state(q, dq);
-  held.step_held(V2(-k * q), h);
+  ASSERT_EQ(held.step_held(V2(-k * q), h), rlc::ClockStatus::kOk);
   EXPECT_GT((held.state() - plant.state()).cwiseAbs().maxCoeff(), 1e-9);
 }
 

@@ -158,7 +158,7 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
                                       desired.velocity, q, dq, tau, out.status});
 
     // Plant over [t, t + dt] with τ held; the disturbance follows the phase.
-    plant.step_held(tau, dt);
+    if (plant.step_held(tau, dt) != ClockStatus::kOk) break;  // dt > 0: only past 2^53 cycles
     ++result.periods;
 
     if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);

@@ -52,9 +52,10 @@ class RigidLegPlant {
       : leg_(leg), disturbance_(disturbance), clock_(clock) {}
 
   /// One RK4 step of length h (s): `torque_at(x_stage)` is the applied joint
-  /// torque (N·m) at each stage's state. noexcept, allocation-free.
+  /// torque (N·m) at each stage's state. noexcept, allocation-free. Returns
+  /// the clock's status (not kOk only for h ≤ 0 or past 2^53 cycles).
   template <class TorqueAt>
-  void step(const TorqueAt& torque_at, Scalar h) noexcept {
+  [[nodiscard]] ClockStatus step(const TorqueAt& torque_at, Scalar h) noexcept {
     const Scalar phase0 = clock_.phase();
     const Scalar rate = clock_.phase_rate_hz();
     const auto f = [&](Scalar s, const State& xs) noexcept {
@@ -62,12 +63,12 @@ class RigidLegPlant {
           xs, torque_at(xs) - disturbance_scale_ * disturbance_(phase0 + rate * s));
     };
     x_ = rk4_step(f, x_, Scalar(0), h);
-    clock_.advance(h);
+    return clock_.advance(h);
   }
 
   /// One step with τ held over it (zero-order hold).
-  void step_held(const Vector2& tau_nm, Scalar h) noexcept {
-    step([&](const State&) noexcept -> const Vector2& { return tau_nm; }, h);
+  [[nodiscard]] ClockStatus step_held(const Vector2& tau_nm, Scalar h) noexcept {
+    return step([&](const State&) noexcept -> const Vector2& { return tau_nm; }, h);
   }
 
   void set_state(const Vector2& q_rad, const Vector2& dq_rad_s) noexcept { x_ << q_rad, dq_rad_s; }

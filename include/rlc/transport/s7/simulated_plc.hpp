@@ -269,7 +269,7 @@ class SimulatedPlc {
     for (int k = 0; k < cfg_.substeps; ++k) {
       const Vector2 tau_held =
           structure_matrix(cfg_.geometry, Vector2(plant_.state().template head<2>())) * applied_;
-      plant_.step(
+      const ClockStatus advanced = plant_.step(
           [&](const State& xs) noexcept {
             return cfg_.structure_per_stage
                        ? Vector2(structure_matrix(cfg_.geometry, Vector2(xs.template head<2>())) *
@@ -277,6 +277,7 @@ class SimulatedPlc {
                        : tau_held;
           },
           h);
+      if (advanced != ClockStatus::kOk) break;  // h > 0: only past 2^53 cycles
     }
   }
 
