@@ -39,7 +39,7 @@ std::vector<rlc::ControlInput<double, 2>> gait_inputs() {
     in.position_rad = d.position + Eigen::Vector2d(noise(rng), noise(rng));
     in.velocity_rad_s = d.velocity + Eigen::Vector2d(noise(rng), noise(rng));
     inputs.push_back(in);
-    clock.advance(1e-3);
+    if (clock.advance(1e-3) != rlc::ClockStatus::kOk) break;
   }
   return inputs;
 }

@@ -10,7 +10,7 @@ int main() {
   // Gait trajectory.
   const auto gait = rlc::presets::paper_gait<double>();
   rlc::GaitPhaseClock<double> clock(gait.omega_rad_s());
-  clock.advance(0.001);
+  if (clock.advance(0.001) != rlc::ClockStatus::kOk) return 1;
   const auto desired = gait.at_phase(clock.phase(), clock.speed_factor());
   const auto rom = rlc::check_range_of_motion(gait, rlc::human_leg_limits<double>());
 

@@ -76,7 +76,7 @@ std::vector<double> run(Controller& ctrl, int cycles) {
     if (rlc::is_fault(out.status)) return rms;
     const double tau[2] = {double(out.torque_nm[0]), double(out.torque_nm[1])};
     plant.step(tau, phase, rate, dt);
-    clock.advance(S(dt));
+    EXPECT_EQ(clock.advance(S(dt)), rlc::ClockStatus::kOk);
     if (clock.cycle() != cycle) {
       cycle = clock.cycle();
       rms.push_back(std::sqrt(sum / count));

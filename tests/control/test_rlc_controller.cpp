@@ -170,13 +170,14 @@ TYPED_TEST(RlcTyped, LearningStepEqualsTheLawsCalledDirectly) {
     const auto out = c.update(in);
     ASSERT_EQ(out.status, rlc::ControlStatus::kOk);
     const S rate = in.speed_factor * S(2.094) / (S(2) * rlc::kPi<S>);
-    learner.update(in.phase, rate, out.e_s_rad_s, in.dt_s);
+    ASSERT_EQ(learner.update(in.phase, rate, out.e_s_rad_s, in.dt_s), rlc::LearnerStatus::kOk);
     const auto e = rlc::compute_tracking_errors<S, 2>(
         in.position_rad, in.velocity_rad_s, c.trajectory().at_phase(in.phase, in.speed_factor),
         g.lambda);
-    law.update(out.e_s_rad_s.norm(),
-               rlc::impedance_regressor<S, 2>(in.velocity_rad_s, e.dtheta_r, e.ddtheta_r),
-               in.time_s, in.dt_s);
+    ASSERT_EQ(law.update(out.e_s_rad_s.norm(),
+                         rlc::impedance_regressor<S, 2>(in.velocity_rad_s, e.dtheta_r, e.ddtheta_r),
+                         in.time_s, in.dt_s),
+              rlc::LearnerStatus::kOk);
   }
   const Eigen::Matrix<S, 2, 20> diff =
       c.disturbance_learner().coefficients() - learner.coefficients();
@@ -229,7 +230,7 @@ TYPED_TEST(RlcTyped, FreezeKeepsLearnedStateAndReportsFrozen) {
   using S = TypeParam;
   RlcDyn<S> c(rlc::presets::paper_gait<S>(), uneven_gains<S>(20));
   std::mt19937 rng(3);
-  for (int t = 0; t < 50; ++t) c.update(random_input<S>(rng));
+  for (int t = 0; t < 50; ++t) ASSERT_FALSE(rlc::is_fault(c.update(random_input<S>(rng)).status));
   const auto k = c.disturbance_learner().coefficients();
   const auto l = c.impedance_law().estimate();
   c.freeze_learning();
@@ -317,7 +318,7 @@ TYPED_TEST(RlcTyped, ClockOverloadEqualsExplicitInput) {
   RlcDyn<S> b(rlc::presets::paper_gait<S>(), uneven_gains<S>(20));
   rlc::GaitPhaseClock<S> clock(S(2.094));
   ASSERT_EQ(clock.set_speed(S(1.2)), rlc::ClockStatus::kOk);
-  for (int k = 0; k < 500; ++k) clock.advance(S(1e-3));
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(clock.advance(S(1e-3)), rlc::ClockStatus::kOk);
   const auto d = a.trajectory().at_phase(clock.phase(), clock.speed_factor());
   const Eigen::Matrix<S, 2, 1> q = d.position + Eigen::Matrix<S, 2, 1>(S(0.05), S(-0.02));
   const Eigen::Matrix<S, 2, 1> v = d.velocity;
@@ -357,14 +358,17 @@ TYPED_TEST(RlcTyped, UpdateIsNoexceptAndAllocatesNothing) {
   inputs[20].position_rad[0] = std::numeric_limits<S>::quiet_NaN();
   rlc::test::AllocationCounter counter;
   S sink = 0;
+  int clock_not_ok = 0;
   for (int rep = 0; rep < 5; ++rep)
     for (const auto& in : inputs) {
       sink +=
           fixed.update(in).torque_nm[0] + dyn.update(in).torque_nm[1] + pd.update(in).torque_nm[0];
       sink += dyn.update(clock, in.position_rad, in.velocity_rad_s, in.dt_s).torque_nm[0];
-      clock.advance(in.dt_s);
+      // inputs[10] has dt = -1: the clock refuses it, every other step is ok.
+      clock_not_ok += clock.advance(in.dt_s) != rlc::ClockStatus::kOk;
     }
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(clock_not_ok, 5);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

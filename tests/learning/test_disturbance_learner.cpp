@@ -224,7 +224,9 @@ TYPED_TEST(LearnerTyped, ExportImportRoundTripsBitForBit) {
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-2, 2), phase(0, 1);
   for (int k = 0; k < 3000; ++k)
-    a.update(S(phase(rng)), S(0.33), typename Dynamic<S>::Vector(S(u(rng)), S(u(rng))), S(1e-3));
+    ASSERT_EQ(a.update(S(phase(rng)), S(0.33), typename Dynamic<S>::Vector(S(u(rng)), S(u(rng))),
+                       S(1e-3)),
+              rlc::LearnerStatus::kOk);
 
   Eigen::Matrix<S, 2, 20> saved;
   ASSERT_EQ(a.export_coefficients(saved), rlc::LearnerStatus::kOk);
@@ -356,16 +358,18 @@ TYPED_TEST(LearnerTyped, UpdateAndEstimateAllocateNothing) {
   Eigen::Matrix<S, 2, 20> out;
   rlc::test::AllocationCounter counter;
   S sink = 0;
+  int not_ok = 0;
   for (int k = 0; k < 10000; ++k) {
     const S p = S(k % 3000) / S(3000);
     const V e(std::sin(S(k)), S(0.1));
-    dyn.update(p, S(0.33), e, S(1e-3));
-    fixed.update(p, S(0.33), e, S(0.05));  // split path
+    not_ok += dyn.update(p, S(0.33), e, S(1e-3)) != rlc::LearnerStatus::kOk;
+    not_ok += fixed.update(p, S(0.33), e, S(0.05)) != rlc::LearnerStatus::kOk;  // split path
     sink += dyn.estimate(p)[0] + fixed.estimate(p)[1];
   }
-  fixed.export_coefficients(out);
-  fixed.import_coefficients(out);
+  not_ok += fixed.export_coefficients(out) != rlc::LearnerStatus::kOk;
+  not_ok += fixed.import_coefficients(out) != rlc::LearnerStatus::kOk;
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(not_ok, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -69,7 +69,8 @@ TYPED_TEST(ImpedanceTyped, ZeroScheduleIsThePureIntegrator) {
   cfg.psi = S(0.25);
   rlc::ImpedanceBoundLaw<S, rlc::ConstantSchedule<S>> law(cfg, rlc::ConstantSchedule<S>{S(0)});
   const V4<S> phi(S(1), S(2), S(3), S(4));
-  for (int k = 0; k < 1000; ++k) law.update(S(2), phi, S(k * 1e-2), S(1e-2));
+  for (int k = 0; k < 1000; ++k)
+    ASSERT_EQ(law.update(S(2), phi, S(k * 1e-2), S(1e-2)), rlc::LearnerStatus::kOk);
   for (int c = 0; c < 4; ++c)
     EXPECT_NEAR(double(law.estimate()[c]), 0.25 * 2 * (c + 1) * 10.0, 1e-4 * (c + 1) * 10);
 }
@@ -87,7 +88,8 @@ TYPED_TEST(ImpedanceTyped, PaperScheduleMatchesTheExactLinearOdeSolution) {
   rlc::ImpedanceBoundLaw<S> law(cfg);  // default schedule: the paper's
   const V4<S> phi_v{S(phi[0]), S(phi[1]), S(phi[2]), S(phi[3])};
   const int steps = static_cast<int>(std::lround(t_end / dt));
-  for (int k = 0; k < steps; ++k) law.update(S(es), phi_v, S(k * dt), S(dt));
+  for (int k = 0; k < steps; ++k)
+    ASSERT_EQ(law.update(S(es), phi_v, S(k * dt), S(dt)), rlc::LearnerStatus::kOk);
 
   auto H = [](double t) { return t / (1 + t); };
   const int m = 200000;  // Simpson intervals (even)
@@ -114,7 +116,7 @@ TYPED_TEST(ImpedanceTyped, EstimateStaysWithinTheBound) {
   rlc::ImpedanceBoundLaw<S> law(cfg);
   const V4<S> phi(S(1), S(3), S(2), S(5));
   for (int k = 0; k < 2000; ++k) {
-    law.update(S(4), phi, S(k * 1e-3), S(1e-3));
+    ASSERT_EQ(law.update(S(4), phi, S(k * 1e-3), S(1e-3)), rlc::LearnerStatus::kOk);
     for (int c = 0; c < 4; ++c) {
       ASSERT_GE(law.estimate()[c], S(0));
       ASSERT_LE(law.estimate()[c], cfg.l_max[c]);
@@ -187,8 +189,11 @@ TYPED_TEST(ImpedanceTyped, UpdateAllocatesNothing) {
   const V4<S> phi(S(1), S(2), S(3), S(4));
   static_assert(noexcept(law.update(S(0), phi, S(0), S(0))));
   rlc::test::AllocationCounter counter;
-  for (int k = 0; k < 10000; ++k) law.update(S(0.1), phi, S(k * 1e-3), S(1e-3));
+  int not_ok = 0;
+  for (int k = 0; k < 10000; ++k)
+    not_ok += law.update(S(0.1), phi, S(k * 1e-3), S(1e-3)) != rlc::LearnerStatus::kOk;
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(not_ok, 0);
 }
 
 }  // namespace

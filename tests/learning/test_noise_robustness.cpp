@@ -129,9 +129,12 @@ TEST(QFilter, WithLearningStaysWithinTheBoundAndAllocatesNothing) {
   std::normal_distribution<double> e(0, 2);
   const double dt = 1e-3, rate = 1 / 3.0;
   rlc::test::AllocationCounter count;
+  int not_ok = 0;
   for (int s = 0; s < 30000; ++s)
-    l.update(s * dt * rate, rate, Eigen::Vector2d(e(rng), e(rng)), dt);
+    not_ok += l.update(s * dt * rate, rate, Eigen::Vector2d(e(rng), e(rng)), dt) !=
+              rlc::LearnerStatus::kOk;
   EXPECT_EQ(count.count(), 0u);
+  EXPECT_EQ(not_ok, 0);
   EXPECT_LE(l.coefficients().row(0).cwiseAbs().maxCoeff(), 2.0);
   EXPECT_LE(l.coefficients().row(1).cwiseAbs().maxCoeff(), 1.0);
   EXPECT_TRUE(l.coefficients().allFinite());
@@ -207,8 +210,8 @@ TEST(ImpedanceDeadZone, NoiseInsideTheDeadZoneDoesNotPumpLHat) {
   const double dt = 1e-3;
   for (int k = 0; k < 600000; ++k) {  // 10 minutes, t from 1000 s
     const double t = 1000 + k * dt, es = noise(rng);
-    a.update(es, phi, t, dt);
-    b.update(es, phi, t, dt);
+    ASSERT_EQ(a.update(es, phi, t, dt), rlc::LearnerStatus::kOk);
+    ASSERT_EQ(b.update(es, phi, t, dt), rlc::LearnerStatus::kOk);
   }
   EXPECT_EQ(a.estimate(), Eigen::Vector4d::Zero());
   // E‖e_s‖ = 0.05: about ψ·0.05·Φ per second over 600 s.

@@ -23,17 +23,17 @@ TEST(PhaseClock, AdvancesAtOmegaOverTwoPi) {
 
 TEST(PhaseClock, SpeedChangeKeepsPhaseContinuousAndChangesRate) {
   rlc::GaitPhaseClock<double> clock(2.094);
-  for (int k = 0; k < 1234; ++k) clock.advance(0.001);
+  for (int k = 0; k < 1234; ++k) ASSERT_EQ(clock.advance(0.001), rlc::ClockStatus::kOk);
   const double before = clock.phase();
   ASSERT_EQ(clock.set_speed(0.8), rlc::ClockStatus::kOk);
   EXPECT_EQ(clock.phase(), before);
-  clock.advance(0.001);
+  ASSERT_EQ(clock.advance(0.001), rlc::ClockStatus::kOk);
   EXPECT_NEAR(clock.phase() - before, 0.8 * 2.094 / kTwoPi * 0.001, 1e-15);
 }
 
 TEST(PhaseClock, BadInputLeavesClockUnchanged) {
   rlc::GaitPhaseClock<float> clock(2.0f, 1.0f, 1.5f);
-  clock.advance(0.3f);
+  ASSERT_EQ(clock.advance(0.3f), rlc::ClockStatus::kOk);
   const float phase = clock.phase();
   EXPECT_EQ(clock.advance(0.0f), rlc::ClockStatus::kInvalidStep);
   EXPECT_EQ(clock.advance(-1.0f), rlc::ClockStatus::kInvalidStep);
@@ -66,7 +66,7 @@ TEST(PhaseClock, FloatPhaseStaysInUnitIntervalOverManyCycles) {
   rlc::GaitPhaseClock<float> clock(2.094f);
   rlc::test::AllocationCounter counter;
   for (int k = 0; k < 300000; ++k) {  // 100 cycles
-    clock.advance(0.001f);
+    ASSERT_EQ(clock.advance(0.001f), rlc::ClockStatus::kOk);
     ASSERT_GE(clock.phase(), 0.0f);
     ASSERT_LT(clock.phase(), 1.0f);
   }

@@ -4,8 +4,8 @@
 // pd_gains_matching(rlc_gains) (gains.hpp): identical linear feedback.
 #pragma once
 
+#include "rlc/control/controller_common.hpp"
 #include "rlc/control/gains.hpp"
-#include "rlc/control/rlc_controller.hpp"
 #include "rlc/control/types.hpp"
 #include "rlc/core/math.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
@@ -32,7 +32,7 @@ class PdController {
   }
 
   /// One control period. noexcept, no allocation. e_s, D̂, L̂ᵀΦ outputs are zero.
-  Output update(const Input& in) noexcept {
+  [[nodiscard]] Output update(const Input& in) noexcept {
     Output out;
     out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
     if (out.status != ControlStatus::kOk) return out;
@@ -61,10 +61,13 @@ class PdController {
   }
 
   /// Convenience: phase, speed and time from a clock read at the start of the period.
-  Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
-                const Vector& velocity_rad_s, Scalar dt_s) noexcept {
+  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
+                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
     return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
   }
+
+  /// JointController: nothing is learned, so there is nothing to freeze.
+  void set_learning_frozen(bool) noexcept {}
 
   const Gains& gains() const noexcept { return gains_; }
   const Trajectory& trajectory() const noexcept { return trajectory_; }

@@ -21,6 +21,7 @@
 #pragma once
 
 #include "rlc/basis/periodic_hat_basis.hpp"
+#include "rlc/control/controller_common.hpp"
 #include "rlc/control/gains.hpp"
 #include "rlc/control/tracking_errors.hpp"
 #include "rlc/control/types.hpp"
@@ -35,44 +36,6 @@
 #include <cmath>
 
 namespace rlc {
-
-namespace detail {
-/// Shared input checks of the controllers; kOk when the input is usable.
-template <typename Scalar, int Dof>
-ControlStatus check_control_input(const ControlInput<Scalar, Dof>& in, Scalar max_dt_s,
-                                  Scalar phase_rate_per_speed) noexcept {
-  if (!(std::isfinite(in.phase) && std::isfinite(in.time_s) && in.time_s >= Scalar(0) &&
-        std::isfinite(in.speed_factor) && in.speed_factor >= Scalar(0) &&
-        in.position_rad.allFinite() && in.velocity_rad_s.allFinite()))
-    return ControlStatus::kInvalidInput;
-  if (!(std::isfinite(in.dt_s) && in.dt_s > Scalar(0) && in.dt_s <= max_dt_s))
-    return ControlStatus::kInvalidStep;
-  // More than one gait cycle in one period: not a control period.
-  if (!(in.speed_factor * phase_rate_per_speed * in.dt_s <= Scalar(1)))
-    return ControlStatus::kInvalidStep;
-  return ControlStatus::kOk;
-}
-
-/// Clips τ to ±τ_max in place; marks clipped joints.
-template <typename Scalar, int Dof>
-bool saturate_torque(Eigen::Matrix<Scalar, Dof, 1>& tau, const Eigen::Matrix<Scalar, Dof, 1>& max,
-                     std::array<bool, Dof>& saturated) noexcept {
-  bool any = false;
-  for (int i = 0; i < Dof; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    saturated[k] = false;
-    if (tau[i] > max[i]) {
-      tau[i] = max[i];
-      saturated[k] = true;
-    } else if (tau[i] < -max[i]) {
-      tau[i] = -max[i];
-      saturated[k] = true;
-    }
-    any = any || saturated[k];
-  }
-  return any;
-}
-}  // namespace detail
 
 /// `Trajectory`: e.g. JointTrajectory<Scalar, Dof, Order> (see PhaseTrajectory).
 /// `Basis`: PeriodicHatBasis<Scalar, N> (N fixed: k̂ fixed-size) or
@@ -105,7 +68,7 @@ class RepetitiveLearningController {
   }
 
   /// One control period (see the file comment). noexcept, no allocation.
-  Output update(const Input& in) noexcept {
+  [[nodiscard]] Output update(const Input& in) noexcept {
     Output out;
     out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
     if (out.status != ControlStatus::kOk) return out;
@@ -148,15 +111,19 @@ class RepetitiveLearningController {
       const auto k = static_cast<std::size_t>(i);
       learn[k] = !(out.saturated[k] && gains_.freeze_learning_on_saturation);
     }
-    learner_.update(phase, in.speed_factor * rate_per_speed_, e.e_s, in.dt_s, learn);
-    if (!hold) impedance_.update(e.e_s.norm(), phi, in.time_s, in.dt_s);
+    out.learner_status =
+        learner_.update(phase, in.speed_factor * rate_per_speed_, e.e_s, in.dt_s, learn);
+    if (!hold) out.impedance_status = impedance_.update(e.e_s.norm(), phi, in.time_s, in.dt_s);
 
     out.torque_nm = tau;
     out.e_f_rad = e.e_f;
     out.e_s_rad_s = e.e_s;
     out.disturbance_nm = d_hat;
     out.robust_bound_nm = robust_nm;
-    if (any_saturated)
+    // A law that refused its (already checked) inputs outranks saturation: it is the anomaly.
+    if (rejected(out.learner_status) || rejected(out.impedance_status))
+      out.status = ControlStatus::kLearningRejected;
+    else if (any_saturated)
       out.status = ControlStatus::kSaturated;
     else if (learner_.frozen() || impedance_.frozen())
       out.status = ControlStatus::kFrozen;
@@ -165,8 +132,8 @@ class RepetitiveLearningController {
 
   /// Convenience: phase, speed and elapsed time from a clock read at the start
   /// of the period (advance the clock by dt_s afterwards).
-  Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
-                const Vector& velocity_rad_s, Scalar dt_s) noexcept {
+  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
+                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
     return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
   }
 
@@ -179,6 +146,13 @@ class RepetitiveLearningController {
     learner_.resume();
     impedance_.resume();
   }
+  /// JointController: the loop applies a supervisor's freeze_learning through this.
+  void set_learning_frozen(bool frozen) noexcept {
+    if (frozen)
+      freeze_learning();
+    else
+      resume_learning();
+  }
   bool learning_frozen() const noexcept { return learner_.frozen() && impedance_.frozen(); }
   /// k̂ = 0, L̂ = L̂(0) (e.g. a new patient).
   void reset_learning() noexcept {
@@ -187,7 +161,7 @@ class RepetitiveLearningController {
   }
 
   /// Guidance scale g ∈ [0, 1]; kInvalidInput (unchanged) otherwise.
-  ControlStatus set_guidance(Scalar g) noexcept {
+  [[nodiscard]] ControlStatus set_guidance(Scalar g) noexcept {
     if (!(g >= Scalar(0) && g <= Scalar(1))) return ControlStatus::kInvalidInput;
     guidance_ = g;
     return ControlStatus::kOk;
@@ -205,6 +179,10 @@ class RepetitiveLearningController {
   const ImpedanceLaw& impedance_law() const noexcept { return impedance_; }
 
  private:
+  static constexpr bool rejected(LearnerStatus s) noexcept {
+    return s != LearnerStatus::kOk && s != LearnerStatus::kFrozen;
+  }
+
   static const Gains& validated(const Gains& g) {
     g.validate();
     if (Basis::kSize != Eigen::Dynamic && g.basis_size != Basis::kSize)

@@ -1,30 +1,36 @@
 // Inputs, outputs and status shared by the joint-space controllers.
 #pragma once
 
+#include "rlc/learning/status.hpp"
+
 #include <Eigen/Core>
 
 #include <array>
 #include <concepts>
+#include <cstdint>
 #include <string_view>
 
 namespace rlc {
 
-enum class ControlStatus {
+enum class ControlStatus : std::uint8_t {
   kOk = 0,
   kSaturated,           ///< torque clipped to τ_max on some joint; learning skipped there
   kFrozen,              ///< learning frozen by the user; torque computed as usual
   kInvalidInput,        ///< NaN/Inf in θ, θ̇, phase or time, or speed < 0: safe torque
   kInvalidStep,         ///< dt not finite, ≤ 0 or > max_dt_s: safe torque
   kTrackingErrorLimit,  ///< some |e_f| above max_tracking_error_rad: safe torque
+  /// A learning law refused its inputs (see ControlOutput's learner statuses):
+  /// torque computed as usual, that law learned nothing this period.
+  kLearningRejected,
 };
 
 /// True for the statuses that output the safe torque and change nothing.
-constexpr bool is_fault(ControlStatus s) noexcept {
+[[nodiscard]] constexpr bool is_fault(ControlStatus s) noexcept {
   return s == ControlStatus::kInvalidInput || s == ControlStatus::kInvalidStep ||
          s == ControlStatus::kTrackingErrorLimit;
 }
 
-constexpr std::string_view to_string(ControlStatus s) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(ControlStatus s) noexcept {
   switch (s) {
     case ControlStatus::kOk:
       return "ok";
@@ -33,11 +39,13 @@ constexpr std::string_view to_string(ControlStatus s) noexcept {
     case ControlStatus::kFrozen:
       return "frozen";
     case ControlStatus::kInvalidInput:
-      return "invalid input";
+      return "invalid_input";
     case ControlStatus::kInvalidStep:
-      return "invalid step";
+      return "invalid_step";
     case ControlStatus::kTrackingErrorLimit:
-      return "tracking error limit";
+      return "tracking_error_limit";
+    case ControlStatus::kLearningRejected:
+      return "learning_rejected";
   }
   return "unknown";
 }
@@ -83,6 +91,10 @@ struct ControlOutput {
   Vector disturbance_nm = Vector::Zero();  ///< D̂(φ) before the guidance scale (PD: zero)
   Scalar robust_bound_nm{0};               ///< L̂ᵀΦ before the guidance scale (PD: zero)
   std::array<bool, Dof> saturated{};       ///< joint i clipped to ±τ_max[i]
+  /// What the learning laws returned this period (RLC: k̂ of eq. 18 and L̂ of
+  /// eq. 12; kOk also when the law did not run: a fault, saturation, PD).
+  LearnerStatus learner_status{LearnerStatus::kOk};
+  LearnerStatus impedance_status{LearnerStatus::kOk};
 };
 
 /// What the controllers need of a trajectory: the desired state at (phase,

@@ -88,7 +88,8 @@ class ImpedanceBoundLaw {
 
   /// One step of eq. (12) over [t_s, t_s + dt_s] with ‖e_s‖ (rad/s) and Φ held;
   /// t_s ≥ 0 is the time since start.
-  LearnerStatus update(Scalar e_s_norm, const Vector4& phi, Scalar t_s, Scalar dt_s) noexcept {
+  [[nodiscard]] LearnerStatus update(Scalar e_s_norm, const Vector4& phi, Scalar t_s,
+                                     Scalar dt_s) noexcept {
     if (frozen_) return LearnerStatus::kFrozen;
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
     if (!(std::isfinite(e_s_norm) && e_s_norm >= Scalar(0)) || !phi.allFinite() ||
@@ -123,7 +124,7 @@ class ImpedanceBoundLaw {
   void reset() noexcept { l_ = config_.l_initial; }
 
   /// Restores a saved L̂, all or nothing: kOutOfBounds unless finite and in [0, L̄].
-  LearnerStatus set_estimate(const Vector4& l) noexcept {
+  [[nodiscard]] LearnerStatus set_estimate(const Vector4& l) noexcept {
     for (int k = 0; k < 4; ++k)
       if (!(std::isfinite(l[k]) && l[k] >= Scalar(0) && l[k] <= config_.l_max[k]))
         return LearnerStatus::kOutOfBounds;

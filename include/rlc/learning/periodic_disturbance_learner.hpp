@@ -134,8 +134,8 @@ class PeriodicDisturbanceLearner {
   /// Integrates eq. (18) over one control period of length dt_s starting at
   /// `phase`, with e_s (rad/s) held and the phase advancing at
   /// `phase_rate_hz` = dφ/dt ≥ 0. Joints with mask[i] = false are not updated.
-  LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s, Scalar dt_s,
-                       const JointMask& mask) noexcept {
+  [[nodiscard]] LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s,
+                                     Scalar dt_s, const JointMask& mask) noexcept {
     if (frozen_) return LearnerStatus::kFrozen;
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return LearnerStatus::kInvalidStep;
     if (!std::isfinite(phase) || !std::isfinite(phase_rate_hz) || phase_rate_hz < Scalar(0) ||
@@ -149,8 +149,8 @@ class PeriodicDisturbanceLearner {
   }
 
   /// All joints updated.
-  LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s,
-                       Scalar dt_s) noexcept {
+  [[nodiscard]] LearnerStatus update(Scalar phase, Scalar phase_rate_hz, const Vector& e_s,
+                                     Scalar dt_s) noexcept {
     JointMask all;
     all.fill(true);
     return update(phase, phase_rate_hz, e_s, dt_s, all);
@@ -173,7 +173,7 @@ class PeriodicDisturbanceLearner {
 
   /// Copies k̂ into `out` (Dof × N). kSizeMismatch (out untouched) otherwise.
   template <typename Derived>
-  LearnerStatus export_coefficients(Eigen::DenseBase<Derived>& out) const noexcept {
+  [[nodiscard]] LearnerStatus export_coefficients(Eigen::DenseBase<Derived>& out) const noexcept {
     if (out.rows() != Dof || out.cols() != k_.cols()) return LearnerStatus::kSizeMismatch;
     out = k_;
     return LearnerStatus::kOk;
@@ -182,7 +182,7 @@ class PeriodicDisturbanceLearner {
   /// Replaces k̂ by `in` (Dof × N), all or nothing: kSizeMismatch for wrong
   /// dimensions, kOutOfBounds if any value is non-finite or exceeds the bound.
   template <typename Derived>
-  LearnerStatus import_coefficients(const Eigen::DenseBase<Derived>& in) noexcept {
+  [[nodiscard]] LearnerStatus import_coefficients(const Eigen::DenseBase<Derived>& in) noexcept {
     if (in.rows() != Dof || in.cols() != k_.cols()) return LearnerStatus::kSizeMismatch;
     for (Eigen::Index j = 0; j < in.cols(); ++j)
       for (int i = 0; i < Dof; ++i)
@@ -201,7 +201,7 @@ class PeriodicDisturbanceLearner {
   }
 
   /// Restores a profile, all or nothing (statuses as import_coefficients).
-  LearnerStatus import_profile(const DisturbanceProfile<Scalar>& p) noexcept {
+  [[nodiscard]] LearnerStatus import_profile(const DisturbanceProfile<Scalar>& p) noexcept {
     if (p.dof != Dof || p.size != size() ||
         p.coefficients.size() != static_cast<std::size_t>(k_.size()))
       return LearnerStatus::kSizeMismatch;

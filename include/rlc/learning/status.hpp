@@ -4,11 +4,12 @@
 #include "rlc/core/validation.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string_view>
 
 namespace rlc {
 
-enum class LearnerStatus {
+enum class LearnerStatus : std::uint8_t {
   kOk = 0,
   kFrozen,        ///< learning frozen: nothing changed
   kInvalidInput,  ///< NaN/Inf (or negative rate / h) in the inputs: nothing changed
@@ -17,20 +18,20 @@ enum class LearnerStatus {
   kOutOfBounds,   ///< import value non-finite or outside the bound: nothing changed
 };
 
-constexpr std::string_view to_string(LearnerStatus s) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(LearnerStatus s) noexcept {
   switch (s) {
     case LearnerStatus::kOk:
       return "ok";
     case LearnerStatus::kFrozen:
       return "frozen";
     case LearnerStatus::kInvalidInput:
-      return "invalid input";
+      return "invalid_input";
     case LearnerStatus::kInvalidStep:
-      return "invalid step";
+      return "invalid_step";
     case LearnerStatus::kSizeMismatch:
-      return "size mismatch";
+      return "size_mismatch";
     case LearnerStatus::kOutOfBounds:
-      return "out of bounds";
+      return "out_of_bounds";
   }
   return "unknown";
 }

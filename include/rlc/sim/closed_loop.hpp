@@ -162,7 +162,7 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
       return leg.state_derivative(xs, tau - disturbance(phase + rate * s));
     };
     x = rk4_step(f, x, Scalar(0), dt);
-    clock.advance(dt);
+    if (clock.advance(dt) != ClockStatus::kOk) break;  // dt > 0: only past 2^53 cycles
     ++result.periods;
 
     if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);

@@ -9,14 +9,27 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 
 namespace rlc {
 
-enum class ClockStatus {
+enum class ClockStatus : std::uint8_t {
   kOk = 0,
   kInvalidStep,   ///< dt not finite or ≤ 0: clock unchanged
   kInvalidSpeed,  ///< speed factor not finite or outside [0, max]: speed unchanged
 };
+
+[[nodiscard]] constexpr std::string_view to_string(ClockStatus s) noexcept {
+  switch (s) {
+    case ClockStatus::kOk:
+      return "ok";
+    case ClockStatus::kInvalidStep:
+      return "invalid_step";
+    case ClockStatus::kInvalidSpeed:
+      return "invalid_speed";
+  }
+  return "unknown";
+}
 
 template <typename Scalar>
 class GaitPhaseClock {
@@ -45,7 +58,7 @@ class GaitPhaseClock {
   }
 
   /// Advances by dt_s seconds at the current speed.
-  ClockStatus advance(Scalar dt_s) noexcept {
+  [[nodiscard]] ClockStatus advance(Scalar dt_s) noexcept {
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return ClockStatus::kInvalidStep;
     const Scalar next = phase_ + dt_s * phase_rate_hz();
     // Beyond 2^53 cycles in one step the count cannot be represented: refuse.
@@ -58,7 +71,7 @@ class GaitPhaseClock {
   }
 
   /// New speed factor from now on; φ does not jump.
-  ClockStatus set_speed(Scalar speed_factor) noexcept {
+  [[nodiscard]] ClockStatus set_speed(Scalar speed_factor) noexcept {
     if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0) && speed_factor <= max_speed_))
       return ClockStatus::kInvalidSpeed;
     speed_ = speed_factor;

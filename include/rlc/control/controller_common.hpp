@@ -1,0 +1,55 @@
+// Helpers shared by the joint-space controllers (RLC, PD, computed torque):
+// the input checks that decide a fault, and the torque clip to ±τ_max.
+#pragma once
+
+#include "rlc/control/types.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+namespace rlc {
+
+namespace detail {
+/// Shared input checks of the controllers; kOk when the input is usable.
+template <typename Scalar, int Dof>
+[[nodiscard]] ControlStatus check_control_input(const ControlInput<Scalar, Dof>& in,
+                                                Scalar max_dt_s,
+                                                Scalar phase_rate_per_speed) noexcept {
+  if (!(std::isfinite(in.phase) && std::isfinite(in.time_s) && in.time_s >= Scalar(0) &&
+        std::isfinite(in.speed_factor) && in.speed_factor >= Scalar(0) &&
+        in.position_rad.allFinite() && in.velocity_rad_s.allFinite()))
+    return ControlStatus::kInvalidInput;
+  if (!(std::isfinite(in.dt_s) && in.dt_s > Scalar(0) && in.dt_s <= max_dt_s))
+    return ControlStatus::kInvalidStep;
+  // More than one gait cycle in one period: not a control period.
+  if (!(in.speed_factor * phase_rate_per_speed * in.dt_s <= Scalar(1)))
+    return ControlStatus::kInvalidStep;
+  return ControlStatus::kOk;
+}
+
+/// Clips τ to ±τ_max in place; marks clipped joints.
+template <typename Scalar, int Dof>
+[[nodiscard]] bool saturate_torque(Eigen::Matrix<Scalar, Dof, 1>& tau,
+                                   const Eigen::Matrix<Scalar, Dof, 1>& max,
+                                   std::array<bool, Dof>& saturated) noexcept {
+  bool any = false;
+  for (int i = 0; i < Dof; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    saturated[k] = false;
+    if (tau[i] > max[i]) {
+      tau[i] = max[i];
+      saturated[k] = true;
+    } else if (tau[i] < -max[i]) {
+      tau[i] = -max[i];
+      saturated[k] = true;
+    }
+    any = any || saturated[k];
+  }
+  return any;
+}
+}  // namespace detail
+
+}  // namespace rlc
