@@ -22,17 +22,27 @@
 
 namespace rlc {
 
+namespace detail {
+template <typename C>
+using controller_scalar_t = typename C::Vector::Scalar;
+template <typename C>
+inline constexpr int controller_dof_v = static_cast<int>(C::Vector::RowsAtCompileTime);
+}  // namespace detail
+
 template <typename C>
 concept JointController = requires {
   typename C::Vector;
 }
-&&requires(C& c, const C& cc, const GaitPhaseClock<typename C::Vector::Scalar>& clock,
-           const typename C::Vector& q, typename C::Vector::Scalar x, bool frozen) {
+&&requires(C& c, const C& cc, const GaitPhaseClock<detail::controller_scalar_t<C>>& clock,
+           const ControlInput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>& in,
+           const typename C::Vector& q, detail::controller_scalar_t<C> x, bool frozen) {
   { c.update(clock, q, q, x) }
-  noexcept->std::same_as<ControlOutput<typename C::Vector::Scalar, C::Vector::RowsAtCompileTime>>;
-  { c.update(ControlInput<typename C::Vector::Scalar, C::Vector::RowsAtCompileTime>{}) }
-  noexcept->std::same_as<ControlOutput<typename C::Vector::Scalar, C::Vector::RowsAtCompileTime>>;
-  { cc.trajectory().omega_rad_s() } -> std::convertible_to<typename C::Vector::Scalar>;
+  noexcept
+      ->std::same_as<ControlOutput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>>;
+  { c.update(in) }
+  noexcept
+      ->std::same_as<ControlOutput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>>;
+  { cc.trajectory().omega_rad_s() } -> std::convertible_to<detail::controller_scalar_t<C>>;
   { cc.trajectory().at_phase(x, x).position } -> std::convertible_to<typename C::Vector>;
   { c.set_learning_frozen(frozen) }
   noexcept;
