@@ -290,7 +290,7 @@ struct ScriptedSupervisor {
     saw_first_period = saw_first_period || f.first_period;
     SupervisorDecision d;
     if (f.period == deny_feedback_at) {
-      d.verdict = SupervisorVerdict::kSafeOutput;
+      d.verdict = SafetyVerdict::kSafeOutput;
       d.reason = 7;
     }
     return d;
@@ -300,7 +300,7 @@ struct ScriptedSupervisor {
     SupervisorDecision d;
     d.command_fault_bits = bits;
     if (c.period == deny_command_at) {
-      d.verdict = SupervisorVerdict::kSafeOutput;
+      d.verdict = SafetyVerdict::kSafeOutput;
       d.reason = 9;
     }
     return d;
@@ -345,6 +345,41 @@ TEST(ControlLoop, SupervisorHook) {
   // The PLC holds (stub: preload) on non-zero command fault bits and reports
   // it; the loop's checks are about the PLC's faults, not its own bits.
   EXPECT_TRUE(all_at<double>(sc.plc.applied_tensions_n(), 10.0));
+}
+
+// One-way data flow: the loop hands the supervisor θ_d (the controller's
+// reference at the period's phase and speed) and applies the decision's
+// freeze_learning to the controller; the supervisor never sees the controller.
+struct FreezingSupervisor {
+  std::uint64_t freeze_at = 150;
+  double max_desired_mismatch = 0;
+  const JointTrajectory<double, 2, 8>* gait = nullptr;
+  SupervisorDecision on_feedback(const FeedbackReview<double>& f) noexcept {
+    const auto d = gait->at_phase(f.phase, f.speed_factor).position;
+    max_desired_mismatch =
+        std::max(max_desired_mismatch, (f.desired_position_rad - d).cwiseAbs().maxCoeff());
+    SupervisorDecision out;
+    out.freeze_learning = f.period == freeze_at;  // proceed, but learn no more
+    return out;
+  }
+  SupervisorDecision on_command(const CommandReview<double>&) noexcept { return {}; }
+};
+
+TEST(ControlLoop, SupervisorGetsTheReferenceAndTheLoopAppliesItsFreeze) {
+  LoopScenario<double, FreezingSupervisor> sc;
+  sc.loop->supervisor().gait = &sc.gait;
+  std::pair<Eigen::MatrixXd, Eigen::Vector4d> at_freeze;
+  for (std::uint64_t k = 0; k < 400; ++k) {
+    const auto r = sc.loop->step();
+    EXPECT_EQ(r.status, LoopStatus::kOk) << k;
+    EXPECT_EQ(r.learning_frozen, k == 150) << k;
+    EXPECT_EQ(sc.controller.learning_frozen(), k >= 150) << k;
+    if (k == 150) at_freeze = learned(sc.controller);
+  }
+  // Frozen from the period of the decision on: k̂, L̂ bit for bit; the torque still flows.
+  EXPECT_EQ(learned(sc.controller).first, at_freeze.first);
+  EXPECT_EQ(learned(sc.controller).second, at_freeze.second);
+  EXPECT_EQ(sc.loop->supervisor().max_desired_mismatch, 0.0);
 }
 
 TEST(ControlLoop, RejectsBadConfig) {

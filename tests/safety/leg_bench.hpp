@@ -11,6 +11,8 @@
 #include <rlc/sim/rk4.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -127,7 +129,7 @@ class LegBench {
       return leg_.state_derivative(xs, tau - scale_ * dist_(phase + rate * s));
     };
     x_ = rk4_step(f, x_, 0.0, dt_);
-    clock_.advance(dt_);
+    EXPECT_EQ(clock_.advance(dt_), ClockStatus::kOk);
     return b;
   }
 

@@ -70,7 +70,7 @@ struct Bench {
   using Solver = rlc::BoundedTensionSolver<S>;
   using Plc = rlc::SimulatedPlc<S>;
   using Transport = CorruptingTransport<S>;
-  using Supervisor = rlc::LoopSafetySupervisor<Controller>;
+  using Supervisor = rlc::LoopSafetySupervisor<S>;
   using Loop = rlc::ControlLoop<Controller, Solver, Transport, Supervisor>;
   using Report = rlc::LoopReport<S>;
 
@@ -91,7 +91,8 @@ struct Bench {
         plc(plc_config(gait)),
         transport{&plc, 0},
         loop(std::make_unique<Loop>(controller, solver, transport, geometry,
-                                    rlc::ControlLoopConfig<S>{}, Supervisor(controller, config))) {}
+                                    rlc::ControlLoopConfig<S>{},
+                                    Supervisor(controller.trajectory(), config))) {}
 
   Supervisor& sup() { return loop->supervisor(); }
   const rlc::TensionLimits<S, 6>& limits() const { return loop->limits(); }
@@ -405,7 +406,7 @@ TYPED_TEST(FaultInjection, TrajectoryOutsideTheRangeOfMotionIsRefusedAtConfigura
                  rlc::presets::kPaperOmegaRadS<S>);
   Controller c(bad, rlc::presets::tuned_default<S>());
   try {
-    rlc::LoopSafetySupervisor<Controller> sup(c, rlc::presets::leg_supervisor<S>());
+    rlc::LoopSafetySupervisor<S> sup(c.trajectory(), rlc::presets::leg_supervisor<S>());
     ADD_FAILURE() << "trajectory beyond 120 deg knee flexion accepted";
   } catch (const rlc::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("supervisor.trajectory.joint[1]"), std::string::npos)
@@ -417,14 +418,14 @@ TYPED_TEST(FaultInjection, TrajectoryOutsideTheRangeOfMotionIsRefusedAtConfigura
   const Gait bad_hip({hip, rlc::presets::paper_knee_deg<S>().scaled(deg<S>(1))},
                      rlc::presets::kPaperOmegaRadS<S>);
   Controller ch(bad_hip, rlc::presets::tuned_default<S>());
-  EXPECT_THROW(rlc::LoopSafetySupervisor<Controller>(ch, rlc::presets::leg_supervisor<S>()),
+  EXPECT_THROW(rlc::LoopSafetySupervisor<S>(ch.trajectory(), rlc::presets::leg_supervisor<S>()),
                rlc::ConfigError);
   using Soft = rlc::SoftStartTrajectory<S, 2, Gait>;
   rlc::GaitTransition<S> tr(S(3));
   const Soft soft(rlc::presets::paper_gait<S>(), Eigen::Matrix<S, 2, 1>(S(0), -deg<S>(3)), tr);
   rlc::RepetitiveLearningController<S, 2, Soft> cs(soft, rlc::presets::tuned_default<S>());
   try {
-    rlc::LoopSafetySupervisor<decltype(cs)> sup(cs, rlc::presets::leg_supervisor<S>());
+    rlc::LoopSafetySupervisor sup(cs.trajectory(), rlc::presets::leg_supervisor<S>());
     ADD_FAILURE() << "hyperextended resting posture accepted";
   } catch (const rlc::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("soft_start.rest_position_rad[1]"), std::string::npos)
@@ -432,7 +433,8 @@ TYPED_TEST(FaultInjection, TrajectoryOutsideTheRangeOfMotionIsRefusedAtConfigura
   }
   // The paper gait itself (−0.03° knee at φ ≈ 0.93) passes: documented tolerance.
   Controller good(rlc::presets::paper_gait<S>(), rlc::presets::tuned_default<S>());
-  EXPECT_NO_THROW(rlc::LoopSafetySupervisor<Controller>(good, rlc::presets::leg_supervisor<S>()));
+  EXPECT_NO_THROW(
+      rlc::LoopSafetySupervisor<S>(good.trajectory(), rlc::presets::leg_supervisor<S>()));
 }
 
 TYPED_TEST(FaultInjection, LostCommandsTripTheHeartbeat) {

@@ -225,14 +225,14 @@ TYPED_TEST(SoftStartTyped, SpeedRampIsRateLimitedAndPhaseContinuous) {
   while (!ramp.settled(clock) && t < 100) {
     const S phase_before = clock.phase();
     const S speed = clock.speed_factor();
-    ramp.advance(clock, dt);
+    ASSERT_EQ(ramp.advance(clock, dt), rlc::ClockStatus::kOk);
     EXPECT_EQ(clock.phase(), phase_before);  // set_speed never moves φ
     // rate·dt plus the rounding of one subtraction near 1 in Scalar
     EXPECT_LE(std::abs(double(clock.speed_factor() - prev_speed)),
               double(ramp.max_rate_per_s() * dt) + 4 * double(std::numeric_limits<S>::epsilon()));
     (void)speed;
     prev_speed = clock.speed_factor();
-    clock.advance(dt);
+    ASSERT_EQ(clock.advance(dt), rlc::ClockStatus::kOk);
     t += double(dt);
   }
   EXPECT_NEAR(t, 30.0, 0.05);
@@ -241,8 +241,12 @@ TYPED_TEST(SoftStartTyped, SpeedRampIsRateLimitedAndPhaseContinuous) {
   EXPECT_EQ(ramp.set_target(S(-1)), rlc::ClockStatus::kInvalidSpeed);
   EXPECT_EQ(ramp.target(), S(0.8));
   EXPECT_EQ(ramp.advance(clock, S(0)), rlc::ClockStatus::kInvalidStep);
-  ramp.set_target(S(5));  // above the clock's maximum (2): the clock refuses at 2
-  for (int k = 0; k < 200000 && clock.speed_factor() < S(2); ++k) ramp.advance(clock, S(0.01));
+  // Above the clock's maximum (2): accepted by the ramp, the clock refuses at 2.
+  ASSERT_EQ(ramp.set_target(S(5)), rlc::ClockStatus::kOk);
+  int refused = 0;  // the last step may overshoot 2 and be refused from then on
+  for (int k = 0; k < 200000 && clock.speed_factor() < S(2); ++k)
+    refused += ramp.advance(clock, S(0.01)) != rlc::ClockStatus::kOk;
+  EXPECT_LE(refused, 200000);
   EXPECT_EQ(ramp.advance(clock, S(0.01)), rlc::ClockStatus::kInvalidSpeed);
   EXPECT_LE(clock.speed_factor(), S(2));
   EXPECT_THROW(rlc::GaitSpeedRamp<S>(S(0)), rlc::ConfigError);

@@ -91,7 +91,7 @@ TYPED_TEST(SupervisorTyped, NonFiniteFeedbackLatchesAtOnce) {
         f.position_rad[field] = b;
       else
         f.velocity_rad_s[field - 2] = b;
-      EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+      EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
       EXPECT_EQ(s.fault().reason, rlc::FaultReason::kNonFiniteFeedback);
       EXPECT_EQ(s.fault().period, 6);  // the very period the sample arrived
       EXPECT_EQ(s.fault().index, field);
@@ -116,7 +116,7 @@ TYPED_TEST(SupervisorTyped, RangeOfMotionWithRuntimeMargin) {
       f.desired_position_rad = f.position_rad;  // tracking is not the issue here
       const auto v = s.check_feedback(f);
       if (outside) {
-        EXPECT_EQ(v, rlc::SafetyVerdict::kSafe) << j << " " << cs[2];
+        EXPECT_EQ(v, rlc::SafetyVerdict::kLatched) << j << " " << cs[2];
         EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPositionLimit);
         EXPECT_EQ(s.fault().index, j);
       } else {
@@ -134,7 +134,7 @@ TYPED_TEST(SupervisorTyped, TighterPatientLimitsApply) {
   auto f = sample<S>(0);
   f.position_rad[1] = deg<S>(66);
   f.desired_position_rad = f.position_rad;
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPositionLimit);
   EXPECT_NEAR(s.fault().limit, deg<S>(65), 1e-5);  // 60° + 5° margin
 }
@@ -145,7 +145,7 @@ TYPED_TEST(SupervisorTyped, VelocityLimit) {
   run_good(s, 3);
   auto f = sample<S>(s.next_sequence() - 1);
   f.velocity_rad_s[1] = S(-6.1);  // knee limit 6 rad/s
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kVelocityLimit);
   EXPECT_EQ(s.fault().index, 1);
 }
@@ -162,7 +162,7 @@ TYPED_TEST(SupervisorTyped, ThirtyDegreeSpikeIsASensorJump) {
       f.position_rad[j] += S(sign) * deg<S>(30);
       f.desired_position_rad = f.position_rad;
       if (j == 1 && sign < 0) f.position_rad[j] = deg<S>(-1);  // stay in the ROM margin
-      EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+      EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
       EXPECT_EQ(s.fault().reason, rlc::FaultReason::kSensorJump) << j << " " << sign;
       EXPECT_EQ(s.fault().index, j);
     }
@@ -185,7 +185,7 @@ TYPED_TEST(SupervisorTyped, TrackingErrorLimit) {
   s.next_sequence();
   f = sample<S>(1);
   f.desired_position_rad[1] = f.position_rad[1] + deg<S>(15.1);
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kTrackingError);
   EXPECT_EQ(s.fault().index, 1);
   EXPECT_NEAR(s.fault().value, -deg<S>(15.1), 1e-5);
@@ -204,10 +204,10 @@ TYPED_TEST(SupervisorTyped, FrozenEchoHoldsThenLatchesStale) {
       s.next_sequence();
       const auto v = s.check_feedback(sample<S>(frozen_echo));
       if (p <= k) {
-        EXPECT_EQ(v, rlc::SafetyVerdict::kHold) << "k=" << k << " p=" << p;
+        EXPECT_EQ(v, rlc::SafetyVerdict::kSafeOutput) << "k=" << k << " p=" << p;
         EXPECT_FALSE(s.faulted());
       } else {
-        EXPECT_EQ(v, rlc::SafetyVerdict::kSafe) << "k=" << k;
+        EXPECT_EQ(v, rlc::SafetyVerdict::kLatched) << "k=" << k;
         EXPECT_EQ(s.fault().reason, rlc::FaultReason::kFeedbackStale);
         EXPECT_EQ(s.fault().period, 10 + k + 1);
       }
@@ -221,9 +221,9 @@ TYPED_TEST(SupervisorTyped, ShortStaleGapRecoversWithoutFault) {
   run_good(s, 10);
   const std::int32_t e = s.last_sequence() - 1;
   s.next_sequence();
-  EXPECT_EQ(s.check_feedback(sample<S>(e)), rlc::SafetyVerdict::kHold);
+  EXPECT_EQ(s.check_feedback(sample<S>(e)), rlc::SafetyVerdict::kSafeOutput);
   s.next_sequence();
-  EXPECT_EQ(s.check_feedback(sample<S>(e)), rlc::SafetyVerdict::kHold);
+  EXPECT_EQ(s.check_feedback(sample<S>(e)), rlc::SafetyVerdict::kSafeOutput);
   s.next_sequence();
   EXPECT_EQ(s.check_feedback(sample<S>(s.last_sequence() - 1)), rlc::SafetyVerdict::kProceed);
   EXPECT_EQ(s.stale_periods(), 0);
@@ -240,7 +240,7 @@ TYPED_TEST(SupervisorTyped, CallerStaleFlagAndEchoFromTheFuture) {
     run_good(s, 3);
     auto f = sample<S>(s.next_sequence() - 1);
     f.stale = true;
-    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kFeedbackStale);
   }
   {
@@ -248,7 +248,7 @@ TYPED_TEST(SupervisorTyped, CallerStaleFlagAndEchoFromTheFuture) {
     run_good(s, 3);
     s.next_sequence();
     // Echo of a sequence never sent: not fresh.
-    EXPECT_EQ(s.check_feedback(sample<S>(s.last_sequence() + 5)), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(sample<S>(s.last_sequence() + 5)), rlc::SafetyVerdict::kLatched);
   }
 }
 
@@ -262,7 +262,7 @@ TYPED_TEST(SupervisorTyped, TransportTimeoutsLatchAfterTheWindow) {
     f.read_status = rlc::TransportStatus::kTimeout;
     f.position_rad.setConstant(std::numeric_limits<S>::quiet_NaN());  // not looked at
     const auto v = s.check_feedback(f);
-    EXPECT_EQ(v, p <= 2 ? rlc::SafetyVerdict::kHold : rlc::SafetyVerdict::kSafe) << p;
+    EXPECT_EQ(v, p <= 2 ? rlc::SafetyVerdict::kSafeOutput : rlc::SafetyVerdict::kLatched) << p;
   }
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kFeedbackTimeout);
   EXPECT_EQ(s.fault().detail, int(rlc::TransportStatus::kTimeout));
@@ -275,7 +275,7 @@ TYPED_TEST(SupervisorTyped, CorruptBlockAndPlcFaultLatchAtOnce) {
     run_good(s, 4);
     auto f = sample<S>(s.next_sequence() - 1);
     f.read_status = rlc::TransportStatus::kBadBlock;
-    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kCorruptFeedback);
   }
   for (std::uint16_t bit : {rlc::plc_status::kEmergencyStop, rlc::plc_status::kFault,
@@ -283,20 +283,20 @@ TYPED_TEST(SupervisorTyped, CorruptBlockAndPlcFaultLatchAtOnce) {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     auto f = sample<S>(0);
     f.plc_status_word = std::uint16_t(rlc::plc_status::kReady | bit);
-    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPlcFault);
   }
   {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     auto f = sample<S>(0);
     f.data_invalid = true;
-    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPlcFault);
   }
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   auto f = sample<S>(0);
   f.plc_fault_bits = rlc::plc_fault::kOverTension;
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPlcFault);
   // Ready/enabled/torque/clamped bits are not faults.
   Sup<S> ok(rlc::presets::leg_supervisor<S>());
@@ -313,21 +313,21 @@ TYPED_TEST(SupervisorTyped, LatchKeepsTheFirstFaultUntilReset) {
   run_good(s, 5);
   auto f = sample<S>(s.next_sequence() - 1);
   f.velocity_rad_s[0] = S(9);
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   const auto first = s.fault();
   ASSERT_EQ(first.reason, rlc::FaultReason::kVelocityLimit);
   // Perfect data afterwards changes nothing, another violation neither.
   for (int k = 0; k < 20; ++k) {
     const auto seq = s.next_sequence();
-    EXPECT_EQ(s.check_feedback(sample<S>(seq - 1)), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_feedback(sample<S>(seq - 1)), rlc::SafetyVerdict::kLatched);
     typename Sup<S>::Vector tau(S(1), S(1));
-    EXPECT_EQ(s.check_torque(tau), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_torque(tau), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.check_tensions(s.safe_tensions_n(), rlc::TensionStatus::kOk),
-              rlc::SafetyVerdict::kSafe);
+              rlc::SafetyVerdict::kLatched);
   }
   auto g = sample<S>(s.last_sequence() - 1);
   g.position_rad[1] = std::numeric_limits<S>::quiet_NaN();
-  EXPECT_EQ(s.check_feedback(g), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(g), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, first.reason);
   EXPECT_EQ(s.fault().period, first.period);
   // The safe output: every rope at its preload T_min = 10 N.
@@ -342,9 +342,9 @@ TYPED_TEST(SupervisorTyped, ExternalStopLatches) {
   using S = TypeParam;
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   run_good(s, 2);
-  EXPECT_EQ(s.trip(), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.trip(), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kExternalStop);
-  EXPECT_EQ(s.check_feedback(sample<S>(s.next_sequence() - 1)), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_feedback(sample<S>(s.next_sequence() - 1)), rlc::SafetyVerdict::kLatched);
 }
 
 TYPED_TEST(SupervisorTyped, CommandChecks) {
@@ -353,14 +353,14 @@ TYPED_TEST(SupervisorTyped, CommandChecks) {
   {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     EXPECT_EQ(s.check_torque(V(S(59.9), S(-39.9))), rlc::SafetyVerdict::kProceed);
-    EXPECT_EQ(s.check_torque(V(S(1), S(-40.1))), rlc::SafetyVerdict::kSafe);  // knee 40 N·m
+    EXPECT_EQ(s.check_torque(V(S(1), S(-40.1))), rlc::SafetyVerdict::kLatched);  // knee 40 N·m
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kTorqueLimit);
     EXPECT_EQ(s.fault().index, 1);
   }
   {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     EXPECT_EQ(s.check_torque(V(std::numeric_limits<S>::quiet_NaN(), S(0))),
-              rlc::SafetyVerdict::kSafe);
+              rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kNonFiniteCommand);
   }
   for (auto st : {rlc::ControlStatus::kInvalidInput, rlc::ControlStatus::kInvalidStep,
@@ -368,7 +368,7 @@ TYPED_TEST(SupervisorTyped, CommandChecks) {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     rlc::ControlOutput<S, 2> out;
     out.status = st;
-    EXPECT_EQ(s.check_command(out), rlc::SafetyVerdict::kSafe);
+    EXPECT_EQ(s.check_command(out), rlc::SafetyVerdict::kLatched);
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kControllerFault);
     EXPECT_EQ(s.fault().detail, int(st));
   }
@@ -390,7 +390,7 @@ TYPED_TEST(SupervisorTyped, TensionChecks) {
       Sup<S> s(rlc::presets::leg_supervisor<S>());
       T t = mid;
       t[r] = bad;
-      EXPECT_EQ(s.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kSafe);
+      EXPECT_EQ(s.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kLatched);
       EXPECT_EQ(s.fault().reason, std::isfinite(bad) ? rlc::FaultReason::kTensionLimit
                                                      : rlc::FaultReason::kNonFiniteCommand);
     }
@@ -408,7 +408,7 @@ TYPED_TEST(SupervisorTyped, TensionChecks) {
   EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kProceed);
   for (int k = 0; k < 20; ++k)
     EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kDegenerate), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kInfeasible), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kInfeasible), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kTensionInfeasible);
 }
 
@@ -427,7 +427,7 @@ TYPED_TEST(SupervisorTyped, CommandHeartbeat) {
   EXPECT_EQ(s.on_write(rlc::TransportStatus::kOk), rlc::SafetyVerdict::kProceed);
   EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kProceed);
   EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kSafe);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kCommandHeartbeat);
 }
 
@@ -568,17 +568,25 @@ TYPED_TEST(SupervisorTyped, PerPeriodCallsDoNotAllocate) {
 }
 
 TEST(Supervisor, ReasonsHaveDistinctTextAndTheRecordExplainsItself) {
-  std::set<std::string> texts;
+  std::set<std::string> names, texts;
   for (int r = 0; r <= int(rlc::FaultReason::kExternalStop); ++r) {
-    const auto t = std::string(rlc::to_string(rlc::FaultReason(r)));
+    const auto n = std::string(rlc::to_string(rlc::FaultReason(r)));
+    const auto t = std::string(rlc::describe(rlc::FaultReason(r)));
+    EXPECT_NE(n, "unknown") << r;
     EXPECT_NE(t, "unknown") << r;
+    // to_string: snake_case identifiers (status convention); describe: a sentence.
+    EXPECT_EQ(n.find_first_not_of("abcdefghijklmnopqrstuvwxyz_"), std::string::npos) << n;
+    names.insert(n);
     texts.insert(t);
   }
+  EXPECT_EQ(names.size(), std::size_t(rlc::FaultReason::kExternalStop) + 1);
   EXPECT_EQ(texts.size(), std::size_t(rlc::FaultReason::kExternalStop) + 1);
+  for (int v = 0; v <= int(rlc::SafetyVerdict::kLatched); ++v)
+    EXPECT_NE(rlc::to_string(rlc::SafetyVerdict(v)), "unknown") << v;
   rlc::SafetySupervisor<double, 2> s(rlc::presets::leg_supervisor<double>());
   auto f = sample<double>(0);
   f.desired_position_rad[0] += 0.5;
-  s.check_feedback(f);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kLatched);
   const std::string m = s.fault().message();
   EXPECT_NE(m.find("tracking error"), std::string::npos) << m;
   EXPECT_NE(m.find("index 0"), std::string::npos) << m;

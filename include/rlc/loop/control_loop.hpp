@@ -7,7 +7,8 @@
 //      refuses a bad layout version, mode, leg mask or non-finite REAL:
 //      kBadBlock), sequence echo (= the sequence written last period, or at
 //      most max_sequence_lag behind), leg 0 valid, no PLC fault, finite θ, θ̇
-//   3. supervisor.on_feedback → may choose the safe output
+//   3. supervisor.on_feedback(θ, θ̇ and θ_d, the controller's reference at the
+//      period's phase and speed) → may choose the safe output
 //   4. controller.update(gait clock, θ, θ̇, dt)
 //   5. A′(θ) at the measured posture, solver.solve(A′, τ)
 //   6. supervisor.on_command → may choose the safe output
@@ -15,6 +16,8 @@
 //      leg 0 (leg 1 zero), fault_bits from the supervisor; then
 //      supervisor.on_write(write status) when the supervisor has it
 //   8. the gait clock advances by dt (time passes whatever happened)
+// A supervisor decision with freeze_learning (3, 6, 7) is applied by the loop:
+// controller.set_learning_frozen(true) (JointController).
 //
 // Gait speed: set_target_speed(s) changes the speed at most
 // max_speed_change_per_s (default 0.2 per 30 s, GaitSpeedRamp), applied at
@@ -46,6 +49,7 @@
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/cable/rope_kinematics.hpp"
 #include "rlc/cable/tension_result.hpp"
+#include "rlc/control/joint_controller.hpp"
 #include "rlc/control/types.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
@@ -59,7 +63,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
+#include <string_view>
+#include <type_traits>
 
 namespace rlc {
 
@@ -72,9 +79,13 @@ enum class LoopStatus : std::uint8_t {
   kTensionFault,        ///< A′ not computable, solver failure or tensions out of bounds
   kSupervisorCommand,   ///< supervisor.on_command chose the safe output
   kWriteFailed,         ///< write_command did not return kOk (the output may not have arrived)
+  /// The gait clock (or the speed ramp) refused to advance: time stood still
+  /// for the next period (LoopReport::clock_status). Not reachable with a
+  /// validated dt before 2^53 gait cycles.
+  kClockFault,
 };
 
-constexpr const char* to_string(LoopStatus s) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(LoopStatus s) noexcept {
   switch (s) {
     case LoopStatus::kOk:
       return "ok";
@@ -90,6 +101,8 @@ constexpr const char* to_string(LoopStatus s) noexcept {
       return "supervisor_command";
     case LoopStatus::kWriteFailed:
       return "write_failed";
+    case LoopStatus::kClockFault:
+      return "clock_fault";
   }
   return "unknown";
 }
@@ -110,6 +123,8 @@ struct LoopReport {
   ControlStatus control_status{ControlStatus::kOk};
   TensionStatus tension_status{TensionStatus::kInvalidInput};
   std::uint16_t supervisor_reason{0};  ///< first non-zero SupervisorDecision::reason (0 = none)
+  bool learning_frozen{false};         ///< a supervisor decision froze learning this period
+  ClockStatus clock_status{ClockStatus::kOk};  ///< speed ramp, then clock advance
 
   Ropes tension_n{Ropes::Zero()};             ///< tensions written (N)
   Joints torque_nm{Joints::Zero()};           ///< controller torque τ (zero if it did not run)
@@ -166,8 +181,8 @@ struct ControlLoopConfig {
   }
 };
 
-/// `Controller`: update(const GaitPhaseClock&, θ, θ̇, dt) → ControlOutput<Scalar, 2>
-/// and trajectory().omega_rad_s() (RepetitiveLearningController, PdController).
+/// `Controller`: a JointController (control/joint_controller.hpp) for 2 joints
+/// (RepetitiveLearningController, PdController, ComputedTorqueController).
 /// `TensionSolver`: solve(A′, τ) → TensionResult<Scalar, 6> (cable/).
 /// `Transport`: PlcTransport<Scalar> (S7Transport, SimulatedPlc).
 /// `Supervisor`: LoopSupervisor<Scalar> (supervisor_hook.hpp).
@@ -184,6 +199,7 @@ class ControlLoop {
   using Geometry = RopeGeometry<Scalar, kRopesPerLeg>;
   using Limits = TensionLimits<Scalar, kRopesPerLeg>;
 
+  static_assert(JointController<Controller>, "Controller must satisfy JointController");
   static_assert(Controller::Vector::RowsAtCompileTime == kJointsPerLeg,
                 "ControlLoop drives one 2-DOF leg [hip, knee]");
   static_assert(rlc::TensionSolver<TensionSolver, Scalar, kRopesPerLeg>,
@@ -209,19 +225,19 @@ class ControlLoop {
   }
 
   /// One control period with io_timeout from now as the deadline of each call.
-  Report step() noexcept {
+  [[nodiscard]] Report step() noexcept {
     const auto now = TransportClock::now();
     return step(now + cfg_.io_timeout, now + 2 * cfg_.io_timeout);
   }
 
   /// One control period: read before `read_deadline`, write before `write_deadline`.
-  Report step(Deadline read_deadline, Deadline write_deadline) noexcept {
+  [[nodiscard]] Report step(Deadline read_deadline, Deadline write_deadline) noexcept {
     const auto t0 = TransportClock::now();
+    Report r;
     if (ramping_) {  // this period's speed, at most max_speed_change_per_s · dt from the last
-      (void)speed_ramp_.advance(clock_, cfg_.dt_s);
+      r.clock_status = speed_ramp_.advance(clock_, cfg_.dt_s);
       ramping_ = !speed_ramp_.settled(clock_);
     }
-    Report r;
     r.period = period_;
     r.cycle = clock_.cycle();
     r.phase = clock_.phase();
@@ -253,10 +269,16 @@ class ControlLoop {
     fr.dt_s = cfg_.dt_s;
     fr.position_rad = r.position_rad;
     fr.velocity_rad_s = r.velocity_rad_s;
+    // θ_d for the supervisor's tracking check: the controller's own reference.
+    if constexpr (!std::is_same_v<Supervisor, NoSupervisor>)
+      if (fr.position_rad.allFinite())
+        fr.desired_position_rad =
+            controller_.trajectory().at_phase(fr.phase, fr.speed_factor).position;
     const SupervisorDecision fd = supervisor_.on_feedback(fr);
+    apply(fd, r);
     std::uint32_t fault_bits = fd.command_fault_bits;
     r.supervisor_reason = fd.reason;
-    if (fd.verdict != SupervisorVerdict::kAllow) fail(r, LoopStatus::kSupervisorFeedback);
+    if (fd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorFeedback);
 
     // 4–5. Controller and tensions (only on good feedback).
     Structure a = Structure::Zero();
@@ -316,7 +338,8 @@ class ControlLoop {
     const SupervisorDecision cd = supervisor_.on_command(cr);
     fault_bits |= cd.command_fault_bits;
     if (r.supervisor_reason == 0) r.supervisor_reason = cd.reason;
-    if (cd.verdict != SupervisorVerdict::kAllow) fail(r, LoopStatus::kSupervisorCommand);
+    apply(cd, r);
+    if (cd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorCommand);
     if (r.safe_output) r.tension_n = limits_.min_n;
     r.achieved_torque_nm = have_a ? Joints(a * r.tension_n) : Joints::Zero();
 
@@ -336,11 +359,19 @@ class ControlLoop {
     written_ = true;
     if (r.write_status != TransportStatus::kOk && r.status == LoopStatus::kOk)
       r.status = LoopStatus::kWriteFailed;
-    if constexpr (requires { supervisor_.on_write(r.write_status); })
-      (void)supervisor_.on_write(r.write_status);  // command heartbeat
+    // Command heartbeat: its verdict shows in the next on_feedback; a freeze applies now.
+    if constexpr (requires {
+                    { supervisor_.on_write(r.write_status) } -> std::same_as<SupervisorDecision>;
+                  })
+      apply(supervisor_.on_write(r.write_status), r);
 
     // 8. Time passes.
-    clock_.advance(cfg_.dt_s);
+    if (const ClockStatus cs = clock_.advance(cfg_.dt_s); cs != ClockStatus::kOk) {
+      r.clock_status = cs;
+      if (r.status == LoopStatus::kOk) r.status = LoopStatus::kClockFault;
+    } else if (r.clock_status != ClockStatus::kOk && r.status == LoopStatus::kOk) {
+      r.status = LoopStatus::kClockFault;  // the ramp refused this period's speed
+    }
     ++period_;
     r.step_time = TransportClock::now() - t0;
     return r;
@@ -349,13 +380,13 @@ class ControlLoop {
   /// New gait speed factor, reached at max_speed_change_per_s from the next
   /// period on (file comment). kInvalidSpeed (nothing changes) unless finite
   /// and in [0, max_speed_factor].
-  ClockStatus set_target_speed(Scalar speed_factor) noexcept {
+  [[nodiscard]] ClockStatus set_target_speed(Scalar speed_factor) noexcept {
     if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0) &&
           speed_factor <= cfg_.max_speed_factor))
       return ClockStatus::kInvalidSpeed;
-    (void)speed_ramp_.set_target(speed_factor);
+    const ClockStatus st = speed_ramp_.set_target(speed_factor);
     ramping_ = !speed_ramp_.settled(clock_);
-    return ClockStatus::kOk;
+    return st;
   }
   /// The speed factor set_target_speed is heading for.
   Scalar target_speed() const noexcept { return speed_ramp_.target(); }
@@ -418,6 +449,14 @@ class ControlLoop {
     for (int i = 0; i < kRopesPerLeg; ++i)
       if (!(t[i] >= limits_.min_n[i] && t[i] <= limits_.max_n[i])) return false;
     return true;
+  }
+
+  /// The loop applies what the supervisor decided about learning (one way:
+  /// the supervisor never touches the controller).
+  void apply(const SupervisorDecision& d, Report& r) noexcept {
+    if (!d.freeze_learning) return;
+    controller_.set_learning_frozen(true);
+    r.learning_frozen = true;
   }
 
   static void fail(Report& r, LoopStatus why) noexcept {

@@ -4,32 +4,40 @@
 // period, whatever else happened in that period:
 //
 //   1. on_feedback(FeedbackReview) — after read_feedback and the loop's own
-//      basic checks, BEFORE the controller. kSafeOutput here means: the
-//      controller is not updated this period (learning untouched) and the
-//      safe output is written.
+//      basic checks, BEFORE the controller. The review carries θ_d, the
+//      controller's reference for this period, evaluated by the loop (the
+//      supervisor never sees the controller). Any verdict but kProceed here
+//      means: the controller is not updated this period (learning untouched)
+//      and the safe output is written.
 //   2. on_command(CommandReview) — after the controller and the tension
-//      solver, BEFORE write_command. kSafeOutput here replaces the output by
-//      the safe one; the controller has already taken its learning step for
-//      this period (deny in on_feedback when learning must not see the data).
+//      solver, BEFORE write_command. A verdict but kProceed replaces the
+//      output by the safe one; the controller has already taken its learning
+//      step for this period (deny in on_feedback when learning must not see
+//      the data).
 //   3. on_write(TransportStatus) — only if the supervisor has this member:
 //      after write_command, with its status (the command heartbeat). Its
-//      return value is ignored by the loop: what it latches shows from the
-//      next period's on_feedback on.
+//      verdict shows from the next period's on_feedback on; its
+//      freeze_learning is applied at once.
+//
+// Data flows one way: the loop hands the supervisor what it needs, the
+// supervisor returns a SupervisorDecision, the loop applies it — including
+// freeze_learning, through JointController::set_learning_frozen(true).
 //
 // The safe output (defined by the loop, not by the supervisor): mode torque,
 // every rope of leg 0 at its preload T_min (the tension solver's lower bound),
 // the sequence still advancing (heartbeat). The supervisor only decides; it
 // never writes tensions itself, so no tension can leave [T_min, T_max].
 // A verdict can only make the output safer: when the loop's own checks have
-// already chosen the safe output, kAllow does not undo that.
+// already chosen the safe output, kProceed does not undo that.
 //
 // Both calls are noexcept and must not allocate or block (real-time path).
-// A latched fault is the supervisor's business: it returns kSafeOutput every
+// A latched fault is the supervisor's business: it returns kLatched every
 // period until its own reset.
 #pragma once
 
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/control/types.hpp"
+#include "rlc/loop/safety_verdict.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/status.hpp"
 
@@ -37,6 +45,7 @@
 
 #include <concepts>
 #include <cstdint>
+#include <string_view>
 
 namespace rlc {
 
@@ -50,7 +59,7 @@ enum class FeedbackCheck : std::uint8_t {
   kPlcFault,        ///< PLC reports a fault or emergency stop (status_word bits 3/4)
 };
 
-constexpr const char* to_string(FeedbackCheck c) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(FeedbackCheck c) noexcept {
   switch (c) {
     case FeedbackCheck::kOk:
       return "ok";
@@ -68,14 +77,13 @@ constexpr const char* to_string(FeedbackCheck c) noexcept {
   return "unknown";
 }
 
-enum class SupervisorVerdict : std::uint8_t {
-  kAllow = 0,       ///< go on as the loop decided
-  kSafeOutput = 1,  ///< write the safe output this period (see the file comment)
-};
-
-/// What a supervisor returns from either call.
+/// What a supervisor returns from each call.
 struct SupervisorDecision {
-  SupervisorVerdict verdict{SupervisorVerdict::kAllow};
+  /// kProceed: go on as the loop decided; otherwise write the safe output.
+  SafetyVerdict verdict{SafetyVerdict::kProceed};
+  /// Freeze the controller's learning (k̂, L̂ keep their values) from now on;
+  /// the loop applies it. Resuming is the caller's decision, never the loop's.
+  bool freeze_learning{false};
   /// controller_fault bits OR-ed into the command's fault_bits this period.
   /// Non-zero asks the PLC to hold (docs/s7-data-blocks.md); 0 = none.
   std::uint32_t command_fault_bits{0};
@@ -101,6 +109,9 @@ struct FeedbackReview {
   Scalar dt_s{0};                 ///< control period (s)
   Joints position_rad{Joints::Zero()};    ///< leg 0 θ from the block (as received)
   Joints velocity_rad_s{Joints::Zero()};  ///< leg 0 θ̇ from the block (as received)
+  /// θ_d: the controller's reference at this phase and speed (its trajectory,
+  /// e.g. a soft start's blend); zero when θ is not finite.
+  Joints desired_position_rad{Joints::Zero()};
 };
 
 /// Input of on_command: the output the loop is about to write.

@@ -112,7 +112,7 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
     const Vector2 passive =
         leg.elastic(q) + leg.viscous(dq) + disturbance(phase + 0.5 * dt * clock.phase_rate_hz());
     const MujocoStatus stepped = plant.step(tension.tensions_n, -passive);
-    clock.advance(dt);
+    if (clock.advance(dt) != ClockStatus::kOk) break;  // dt > 0: only past 2^53 cycles
     ++result.periods;
 
     if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);

@@ -2,6 +2,8 @@
 // safety supervisor. All noexcept; message() allocates and is for logs only.
 #pragma once
 
+#include "rlc/loop/safety_verdict.hpp"
+
 #include <cstdint>
 #include <sstream>
 #include <string>
@@ -31,7 +33,48 @@ enum class FaultReason : std::uint8_t {
   kExternalStop,       ///< trip() called (operator stop button, higher-level logic)
 };
 
-constexpr std::string_view to_string(FaultReason r) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(FaultReason r) noexcept {
+  switch (r) {
+    case FaultReason::kNone:
+      return "none";
+    case FaultReason::kNonFiniteFeedback:
+      return "non_finite_feedback";
+    case FaultReason::kPositionLimit:
+      return "position_limit";
+    case FaultReason::kVelocityLimit:
+      return "velocity_limit";
+    case FaultReason::kSensorJump:
+      return "sensor_jump";
+    case FaultReason::kTrackingError:
+      return "tracking_error";
+    case FaultReason::kFeedbackStale:
+      return "feedback_stale";
+    case FaultReason::kFeedbackTimeout:
+      return "feedback_timeout";
+    case FaultReason::kCorruptFeedback:
+      return "corrupt_feedback";
+    case FaultReason::kCommandHeartbeat:
+      return "command_heartbeat";
+    case FaultReason::kPlcFault:
+      return "plc_fault";
+    case FaultReason::kControllerFault:
+      return "controller_fault";
+    case FaultReason::kNonFiniteCommand:
+      return "non_finite_command";
+    case FaultReason::kTorqueLimit:
+      return "torque_limit";
+    case FaultReason::kTensionLimit:
+      return "tension_limit";
+    case FaultReason::kTensionInfeasible:
+      return "tension_infeasible";
+    case FaultReason::kExternalStop:
+      return "external_stop";
+  }
+  return "unknown";
+}
+
+/// One sentence for logs (FaultRecord::message).
+[[nodiscard]] constexpr std::string_view describe(FaultReason r) noexcept {
   switch (r) {
     case FaultReason::kNone:
       return "no fault";
@@ -71,27 +114,6 @@ constexpr std::string_view to_string(FaultReason r) noexcept {
   return "unknown";
 }
 
-/// What the loop must do this period.
-enum class SafetyVerdict : std::uint8_t {
-  kProceed = 0,  ///< run the controller and send its command
-  kHold,         ///< no fresh feedback inside the watchdog window: do not run the
-                 ///< controller (nothing is learned from stale data), repeat the
-                 ///< last command
-  kSafe,         ///< fault latched: send the safe output (every rope at T_min)
-};
-
-constexpr std::string_view to_string(SafetyVerdict v) noexcept {
-  switch (v) {
-    case SafetyVerdict::kProceed:
-      return "proceed";
-    case SafetyVerdict::kHold:
-      return "hold";
-    case SafetyVerdict::kSafe:
-      return "safe";
-  }
-  return "unknown";
-}
-
 /// The latched fault: reason, where (joint or rope index, −1 if none), the
 /// offending value and the limit it crossed (SI units of the quantity), and
 /// the supervisor period counter at detection.
@@ -110,7 +132,7 @@ struct FaultRecord {
   /// Allocates: for logs and tests, not the real-time path.
   std::string message() const {
     std::ostringstream os;
-    os << to_string(reason);
+    os << describe(reason);
     if (reason != FaultReason::kNone) {
       os << " (index " << index << ", value " << value << ", limit " << limit;
       if (detail != 0) os << ", code " << detail;

@@ -2,22 +2,23 @@
 // hook (loop/supervisor_hook.hpp, LoopSupervisor concept).
 //
 // on_feedback (before the controller): every feedback check of
-// SafetySupervisor::check_feedback, with θ_d from the controller's own
-// trajectory at the period's phase and speed (so a soft-start wrapper's
-// blended reference is what the tracking error is measured against). The
+// SafetySupervisor::check_feedback, with θ_d as the loop hands it over (the
+// controller's reference at the period's phase and speed, so a soft-start
+// wrapper's blended reference is what the tracking error is measured against;
+// the supervisor holds no controller and evaluates no trajectory). The
 // loop's own verdict is folded in: kStale counts as no fresh feedback,
 // kLegInvalid latches kPlcFault (as do the PLC fault/e-stop/watchdog bits
 // behind the loop's kPlcFault), a refused block (kBadBlock: NaN on the wire)
 // latches kCorruptFeedback. Periods without fresh feedback inside
 // the watchdog window are answered with kSafeOutput (the loop skips the
-// controller: nothing is learned from stale data) without latching; one more
-// latches kFeedbackTimeout / kFeedbackStale.
+// controller: nothing is learned from stale data and every rope is at T_min)
+// without latching; one more latches kFeedbackTimeout / kFeedbackStale.
 //
 // on_command (after controller and solver): controller fault status, finite
 // torque, |τ| limit, tensions in [T_min, T_max], infeasible-τ window.
 //
-// On the first latched fault the controller's learning is frozen (k̂, L̂ keep
-// their values bit for bit) and every later period answers kSafeOutput — the
+// Every decision on a latched fault carries freeze_learning (the loop freezes
+// the controller: k̂, L̂ keep their values bit for bit) and kLatched — the
 // loop then writes every rope at T_min — until reset(). The decision's reason
 // is the FaultReason code. command_fault_bits stay 0 unless `signal_plc` is
 // set: non-zero bits make the real PLC HOLD rope lengths (docs/s7-data-
@@ -27,6 +28,9 @@
 // on_write (after write_command; ControlLoop calls it every period): the
 // command heartbeat — consecutive failed writes latch kCommandHeartbeat (a
 // lost command also shows up one period later as a stale echo).
+//
+// Configuration: the range-of-motion check of the reference is done once, by
+// the constructor, on the trajectory passed to it (the controller's).
 #pragma once
 
 #include "rlc/loop/soft_start.hpp"
@@ -98,22 +102,22 @@ constexpr std::uint32_t controller_fault_bits(FaultReason r) noexcept {
 
 }  // namespace detail
 
-template <typename Controller>
+template <typename Scalar>
 class LoopSafetySupervisor {
  public:
-  using Scalar = typename Controller::Vector::Scalar;
   using Core = SafetySupervisor<Scalar, kJointsPerLeg, kRopesPerLeg>;
   using Config = typename Core::Config;
 
-  /// Validates `config` and refuses (ConfigError) a controller trajectory
-  /// outside the range of motion. Keeps a pointer to `controller` (it must
-  /// outlive the supervisor and the loop that owns it).
-  LoopSafetySupervisor(Controller& controller, const Config& config, bool signal_plc = false)
-      : controller_(&controller), core_(config), signal_plc_(signal_plc) {
-    detail::check_trajectory_range(core_, controller.trajectory());
+  /// Validates `config` and refuses (ConfigError) a reference trajectory (the
+  /// controller's: JointTrajectory, SoftStartTrajectory, …) outside the range
+  /// of motion. Keeps nothing of the trajectory.
+  template <typename Trajectory>
+  LoopSafetySupervisor(const Trajectory& reference, const Config& config, bool signal_plc = false)
+      : core_(config), signal_plc_(signal_plc) {
+    detail::check_trajectory_range(core_, reference);
   }
 
-  SupervisorDecision on_feedback(const FeedbackReview<Scalar>& r) noexcept {
+  [[nodiscard]] SupervisorDecision on_feedback(const FeedbackReview<Scalar>& r) noexcept {
     controller_runs_ = false;
     SupervisedFeedback<Scalar, kJointsPerLeg> fb;
     fb.read_status = r.transport;
@@ -126,18 +130,16 @@ class LoopSafetySupervisor {
       fb.plc_fault_bits = r.block->fault_bits;
     }
     fb.data_invalid = r.check == FeedbackCheck::kLegInvalid;
-    if (fb.position_rad.allFinite())
-      fb.desired_position_rad =
-          controller_->trajectory().at_phase(r.phase, r.speed_factor).position;
+    fb.desired_position_rad = r.desired_position_rad;
     const SafetyVerdict v = core_.check_feedback(fb);
     controller_runs_ = v == SafetyVerdict::kProceed && r.check == FeedbackCheck::kOk;
     return decide(v);
   }
 
-  SupervisorDecision on_command(const CommandReview<Scalar>& c) noexcept {
+  [[nodiscard]] SupervisorDecision on_command(const CommandReview<Scalar>& c) noexcept {
     core_.on_sequence_sent(c.sequence);
     if (!controller_runs_ || core_.faulted())
-      return decide(core_.faulted() ? SafetyVerdict::kSafe : SafetyVerdict::kProceed);
+      return decide(core_.faulted() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed);
     SafetyVerdict v = SafetyVerdict::kProceed;
     if (is_fault(c.control)) v = core_.trip(FaultReason::kControllerFault, int(c.control));
     if (v == SafetyVerdict::kProceed) v = core_.check_torque(c.torque_nm);
@@ -145,18 +147,16 @@ class LoopSafetySupervisor {
     return decide(v);
   }
 
-  /// Command heartbeat: the write status of the step that just ended.
-  SafetyVerdict on_write(TransportStatus status) noexcept {
-    const SafetyVerdict v = core_.on_write(status);
-    if (v == SafetyVerdict::kSafe) freeze();
-    return v;
+  /// Command heartbeat: the write status of the step that just ended. A
+  /// latched fault asks for freeze_learning at once (its safe output follows
+  /// from the next period's on_feedback).
+  [[nodiscard]] SupervisorDecision on_write(TransportStatus status) noexcept {
+    return decide(core_.on_write(status));
   }
 
-  /// Operator stop: latches kExternalStop.
-  void trip() noexcept {
-    core_.trip(FaultReason::kExternalStop);
-    freeze();
-  }
+  /// Operator stop: latches kExternalStop; the next decision freezes learning
+  /// and asks for the safe output (before the controller runs again).
+  [[nodiscard]] SafetyVerdict trip() noexcept { return core_.trip(FaultReason::kExternalStop); }
 
   bool faulted() const noexcept { return core_.faulted(); }
   const FaultRecord<Scalar>& fault() const noexcept { return core_.fault(); }
@@ -169,24 +169,23 @@ class LoopSafetySupervisor {
  private:
   SupervisorDecision decide(SafetyVerdict v) noexcept {
     SupervisorDecision d;
-    if (v == SafetyVerdict::kProceed) return d;
-    d.verdict = SupervisorVerdict::kSafeOutput;
-    if (v == SafetyVerdict::kSafe) {
-      freeze();
+    d.verdict = v;
+    if (v == SafetyVerdict::kLatched) {
+      d.freeze_learning = true;
       d.reason = static_cast<std::uint16_t>(core_.fault().reason);
       if (signal_plc_) d.command_fault_bits = detail::controller_fault_bits(core_.fault().reason);
     }
     return d;
   }
 
-  void freeze() noexcept {
-    if constexpr (requires { controller_->freeze_learning(); }) controller_->freeze_learning();
-  }
-
-  Controller* controller_;
   Core core_;
   bool signal_plc_{false};
   bool controller_runs_{false};
 };
+
+/// LoopSafetySupervisor sup(controller.trajectory(), config): Scalar from the trajectory.
+template <typename Trajectory, typename Config>
+LoopSafetySupervisor(const Trajectory&, const Config&, bool = false)
+    -> LoopSafetySupervisor<typename Config::Vector::Scalar>;
 
 }  // namespace rlc

@@ -10,11 +10,12 @@
 //   3. check_tensions(T, s)    T finite and in [T_min, T_max]; τ realisable.
 //   4. next_sequence() for the command block, then on_write(status): the
 //      command heartbeat (consecutive failed writes).
-// Each returns a SafetyVerdict: kProceed, kHold (no fresh feedback inside
-// the watchdog window: skip the controller, repeat the last command) or kSafe.
+// Each returns a SafetyVerdict (loop/safety_verdict.hpp): kProceed,
+// kSafeOutput (no fresh feedback inside the watchdog window: skip the
+// controller, write the safe output this period, nothing latched) or kLatched.
 //
 // A violation LATCHES: the first fault's record is kept, every later call
-// returns kSafe, and the output is the safe output — every rope at its
+// returns kLatched, and the output is the safe output — every rope at its
 // preload T_min (safe_tensions_n()) and learning frozen (the loop or
 // SupervisedController calls freeze_learning()). Only reset() clears it.
 //
@@ -103,9 +104,9 @@ class SafetySupervisor {
   // --- per-period checks (noexcept, no allocation) -------------------------
 
   /// Step 1: before the controller. Counts the period.
-  SafetyVerdict check_feedback(const Feedback& in) noexcept {
+  [[nodiscard]] SafetyVerdict check_feedback(const Feedback& in) noexcept {
     ++period_;
-    if (fault_.active()) return SafetyVerdict::kSafe;
+    if (fault_.active()) return SafetyVerdict::kLatched;
     // A block the codec refused is corrupt data, not a timing problem.
     if (in.read_status == TransportStatus::kBadBlock)
       return latch(FaultReason::kCorruptFeedback, -1, Scalar(0), Scalar(0),
@@ -136,7 +137,7 @@ class SafetySupervisor {
         return latch(read_ok ? FaultReason::kFeedbackStale : FaultReason::kFeedbackTimeout, -1,
                      Scalar(stale_periods_), Scalar(config_.max_stale_periods),
                      static_cast<int>(in.read_status));
-      return SafetyVerdict::kHold;
+      return SafetyVerdict::kSafeOutput;
     }
     const int elapsed = stale_periods_ + 1;  // periods since the previous fresh sample
     stale_periods_ = 0;
@@ -181,8 +182,8 @@ class SafetySupervisor {
   }
 
   /// Step 2: the controller's output.
-  SafetyVerdict check_command(const ControlOutput<Scalar, Dof>& out) noexcept {
-    if (fault_.active()) return SafetyVerdict::kSafe;
+  [[nodiscard]] SafetyVerdict check_command(const ControlOutput<Scalar, Dof>& out) noexcept {
+    if (fault_.active()) return SafetyVerdict::kLatched;
     if (is_fault(out.status))
       return latch(FaultReason::kControllerFault, -1, Scalar(0), Scalar(0),
                    static_cast<int>(out.status));
@@ -190,8 +191,8 @@ class SafetySupervisor {
   }
 
   /// Step 2 for a bare torque (N·m).
-  SafetyVerdict check_torque(const Vector& torque_nm) noexcept {
-    if (fault_.active()) return SafetyVerdict::kSafe;
+  [[nodiscard]] SafetyVerdict check_torque(const Vector& torque_nm) noexcept {
+    if (fault_.active()) return SafetyVerdict::kLatched;
     for (int i = 0; i < Dof; ++i) {
       if (!std::isfinite(torque_nm[i]))
         return latch(FaultReason::kNonFiniteCommand, i, torque_nm[i], Scalar(0));
@@ -202,8 +203,9 @@ class SafetySupervisor {
   }
 
   /// Step 3: the tensions about to be sent and the solver's status.
-  SafetyVerdict check_tensions(const Tensions& tension_n, TensionStatus status) noexcept {
-    if (fault_.active()) return SafetyVerdict::kSafe;
+  [[nodiscard]] SafetyVerdict check_tensions(const Tensions& tension_n,
+                                             TensionStatus status) noexcept {
+    if (fault_.active()) return SafetyVerdict::kLatched;
     for (int r = 0; r < Ropes; ++r) {
       if (!std::isfinite(tension_n[r]))
         return latch(FaultReason::kNonFiniteCommand, Dof + r, tension_n[r], Scalar(0),
@@ -242,22 +244,22 @@ class SafetySupervisor {
 
   /// Step 4b: result of write_command(). More than max_write_failures
   /// consecutive failures latch kCommandHeartbeat (safe output next period).
-  SafetyVerdict on_write(TransportStatus status) noexcept {
+  [[nodiscard]] SafetyVerdict on_write(TransportStatus status) noexcept {
     if (status == TransportStatus::kOk) {
       write_failures_ = 0;
     } else if (++write_failures_ > config_.max_write_failures && !fault_.active()) {
       return latch(FaultReason::kCommandHeartbeat, -1, Scalar(write_failures_),
                    Scalar(config_.max_write_failures), static_cast<int>(status));
     }
-    return fault_.active() ? SafetyVerdict::kSafe : SafetyVerdict::kProceed;
+    return fault_.active() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed;
   }
 
   /// Latches kExternalStop (or `reason`, with a detail code) unless a fault
-  /// is already latched. Returns kSafe.
-  SafetyVerdict trip(FaultReason reason = FaultReason::kExternalStop,
-                     int detail_code = 0) noexcept {
+  /// is already latched. Returns kLatched.
+  [[nodiscard]] SafetyVerdict trip(FaultReason reason = FaultReason::kExternalStop,
+                                   int detail_code = 0) noexcept {
     if (!fault_.active()) latch(reason, -1, Scalar(0), Scalar(0), detail_code);
-    return SafetyVerdict::kSafe;
+    return SafetyVerdict::kLatched;
   }
 
   // --- state ---------------------------------------------------------------
@@ -292,7 +294,7 @@ class SafetySupervisor {
     fault_.limit = limit;
     fault_.period = period_;
     fault_.detail = detail_code;
-    return SafetyVerdict::kSafe;
+    return SafetyVerdict::kLatched;
   }
 
   Config config_;

@@ -42,7 +42,7 @@ class GaitSpeedRamp {
 
   /// New target speed factor (reached at the rate limit). kInvalidSpeed
   /// (target unchanged) for a non-finite or negative value.
-  ClockStatus set_target(Scalar speed_factor) noexcept {
+  [[nodiscard]] ClockStatus set_target(Scalar speed_factor) noexcept {
     if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0)))
       return ClockStatus::kInvalidSpeed;
     target_ = speed_factor;
@@ -53,7 +53,7 @@ class GaitSpeedRamp {
 
   /// Moves the clock's speed towards the target by at most rate·dt.
   /// The clock refuses speeds above its own maximum (kInvalidSpeed).
-  ClockStatus advance(GaitPhaseClock<Scalar>& clock, Scalar dt_s) const noexcept {
+  [[nodiscard]] ClockStatus advance(GaitPhaseClock<Scalar>& clock, Scalar dt_s) const noexcept {
     if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return ClockStatus::kInvalidStep;
     const Scalar now = clock.speed_factor();
     const Scalar step = rate_ * dt_s;

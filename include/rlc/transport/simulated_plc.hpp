@@ -280,7 +280,7 @@ class SimulatedPlc {
                                      tau - disturbance_scale_ * disturbance_(phase0 + rate * s));
       };
       x_ = rk4_step(f, x_, Scalar(0), h);
-      clock_.advance(h);
+      if (clock_.advance(h) != ClockStatus::kOk) break;  // h > 0: only past 2^53 cycles
     }
   }
 
