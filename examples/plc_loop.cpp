@@ -5,9 +5,9 @@
 // times. With --plc HOST: a real S7 PLC in real time (sleep_until pacing).
 // Prints per-cycle tracking (RMS of measured θ − θ_e) and loop statistics.
 // Exit code 0; 1 when some period needed the safe output (or the connect
-// failed); 2 for bad flags. Patient, gait, controller (controller.type: rlc or
-// pd), disturbance, ropes, tension bounds, transport and dt come from one
-// scenario (--scenario FILE, or the built-in default); the flags override it
+// failed); 2 for bad flags. Patient, gait, controller (controller.type: rlc,
+// pd or computed_torque — scenario/controllers.hpp), disturbance, ropes, tension bounds, transport
+// and dt come from one scenario (--scenario FILE, or the built-in default); the flags override it
 // (a scenario with transport.kind = "plc" runs the real PLC without --plc).
 #include <rlc/cable/cable.hpp>
 #include <rlc/loop/loop.hpp>
@@ -139,7 +139,7 @@ int main(int argc, char** argv) try {
   RunResult result(static_cast<std::size_t>(cycles * gait.period_s() / sc.simulation.dt_s /
                                             sc.trajectory.speed_factor) +
                    16);
-  // Runs `controller` (RLC or PD) through the ropes against the PLC or the stub.
+  // Runs `controller` (any registered one) through the ropes against the PLC or the stub.
   const auto run_with = [&](auto& controller) -> bool {
     if (real) {
       S7Transport plc(s7);
@@ -169,14 +169,7 @@ int main(int argc, char** argv) try {
     }
     return true;
   };
-  using Gait = decltype(gait);
-  if (sc.controller.type == ControllerType::kPd) {
-    PdController<double, 2, Gait> pd(gait, sc.pd_gains());
-    if (!run_with(pd)) return 1;
-  } else {
-    RepetitiveLearningController<double, 2, Gait> rlc(gait, sc.rlc_gains());
-    if (!run_with(rlc)) return 1;
-  }
+  if (!with_controller(sc, gait, run_with)) return 1;
 
   const auto step = result.step_us.summary(), compute = result.compute_us.summary();
   const auto rtt = result.round_trip_us.summary(), per = result.period_us.summary();
@@ -188,7 +181,7 @@ int main(int argc, char** argv) try {
         {"transport", real ? "s7" : "simulated"},
         {"timing", real ? "real_time" : "simulated_time"},
         {"dt_s", sc.simulation.dt_s},
-        {"controller", sc.controller.type == ControllerType::kPd ? "pd" : "rlc"},
+        {"controller", sc.controller.type},
         {"cycles", cyc},
         {"tension_n", {{"min", result.tension_min}, {"max", result.tension_max}}},
         {"limits_n", {{"min", solver.limits().min_n[0]}, {"max", solver.limits().max_n[0]}}},
@@ -206,7 +199,7 @@ int main(int argc, char** argv) try {
   } else {
     std::printf("plc_loop: %s, %s, %d gait cycles, %llu periods of %g ms\n\n",
                 real ? "real S7 PLC, real time" : "SimulatedPlc, simulated time",
-                sc.controller.type == ControllerType::kPd ? "PD" : "RLC", cycles,
+                std::string(controller_label(sc.controller.type)).c_str(), cycles,
                 static_cast<unsigned long long>(result.periods), sc.simulation.dt_s * 1e3);
     std::printf("%5s | %11s %11s   pos RMS [deg]\n", "cycle", "hip", "knee");
     for (std::size_t c = 0; c < result.cycle_rms.size(); ++c)

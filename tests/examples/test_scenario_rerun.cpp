@@ -143,6 +143,27 @@ TEST(ScenarioRerun, PlcLoopWithDefaultTomlMatchesTheBuiltin) {
   const json jc = load(c);
   EXPECT_EQ(jc["controller"], "pd");
   EXPECT_FALSE(jc["cycles"] == ja["cycles"]);
+  // The registered computed-torque controller runs the same way (exit 0: no
+  // safe output); it has the exact leg model but does not learn D, so it
+  // tracks differently from both.
+  const std::string ct_file = kRuns + "/plc_loop_ct.toml", d = kRuns + "/plc_loop_ct.json";
+  text = read_text(kScenarios + "/default.toml");
+  text.replace(text.find("type = \"rlc\""), 12, "type = \"computed_torque\"");
+  std::ofstream(ct_file) << text;
+  ASSERT_EQ(run(quoted(kPlcLoop) + " --cycles 2 --json --scenario " + quoted(ct_file) + " > " +
+                quoted(d)),
+            0);
+  const json jd = load(d);
+  EXPECT_EQ(jd["controller"], "computed_torque");
+  EXPECT_EQ(jd["statistics"]["safe_output_periods"], 0);
+  ASSERT_EQ(jd["cycles"].size(), 2u);
+  for (const auto& cyc : jd["cycles"])
+    for (const auto& rms : cyc["pos_rms_rad"]) {
+      EXPECT_GT(rms.get<double>(), 0.0);
+      EXPECT_LT(rms.get<double>(), 0.1);  // well inside the 0.5 rad fault limit
+    }
+  EXPECT_FALSE(jd["cycles"] == ja["cycles"]);
+  EXPECT_FALSE(jd["cycles"] == jc["cycles"]);
 }
 
 TEST(ScenarioRerun, BadScenarioFileIsRefusedWithItsLocation) {

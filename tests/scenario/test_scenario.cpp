@@ -46,7 +46,7 @@ Scenario kitchen_sink() {
   s.trajectory.knee_deg.b[7] = 5e-324;  // smallest subnormal
   s.trajectory.omega_rad_s = 1.9;
   s.trajectory.speed_factor = 0.75;
-  s.controller.type = ControllerType::kPd;
+  s.controller.type = "pd";
   s.controller.rlc = presets::paper_table2<double, 2>();  // +inf bounds
   s.controller.rlc.basis_size = 4;
   s.controller.rlc.theta_per_function = {1.0, 2.5, 0.0, 1e6};
@@ -146,7 +146,7 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   same(s.leg_parameters(), leg, "leg");
   same(s.rlc_gains(), presets::tuned_default<double>(), "rlc");
   same(s.pd_gains(), pd_gains_matching(presets::tuned_default<double>()), "pd");
-  EXPECT_EQ(s.controller.type, ControllerType::kRlc);
+  EXPECT_EQ(s.controller.type, "rlc");
   const auto gait = presets::paper_gait<double>();
   const auto traj = s.joint_trajectory();
   same(traj.omega_rad_s(), gait.omega_rad_s(), "omega");

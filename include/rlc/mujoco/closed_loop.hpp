@@ -60,14 +60,17 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
   if (!plant.has_ropes())
     detail::throw_config_error("simulate_on_mujoco.plant", "no ropes",
                                "the MuJoCo plant needs its ropes");
-  plant.set_timestep(settings.dt_s);
+  if (plant.set_timestep(settings.dt_s) != MujocoStatus::kOk)
+    detail::throw_config_error("simulation.dt_s", settings.dt_s, "refused by MuJoCo");
   GaitPhaseClock<double> clock(trajectory.omega_rad_s(), settings.speed_factor,
                                settings.speed_factor > 2.0 ? settings.speed_factor : 2.0);
   MujocoSimulationResult<Ropes> result;
   result.cycles.resize(static_cast<std::size_t>(settings.cycles));
 
   const auto start = trajectory.at_phase(0.0, settings.speed_factor);
-  plant.set_state(start.position, start.velocity);
+  if (plant.set_state(start.position, start.velocity) != MujocoStatus::kOk)
+    detail::throw_config_error("simulate_on_mujoco.trajectory", "start",
+                               "not a finite state at phase 0");
   plant.data()->time = 0;
   const int warnings_at_start = plant.warnings();
   const LegModel<double>& leg = plant.leg();

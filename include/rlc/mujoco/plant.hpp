@@ -20,10 +20,12 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace rlc {
 
@@ -54,11 +56,23 @@ inline MjModelPtr load_mjcf_string(const std::string& xml) {
   return MjModelPtr(m);
 }
 
-enum class MujocoStatus {
-  kOk,
+enum class MujocoStatus : std::uint8_t {
+  kOk = 0,
   kInvalidInput,  ///< NaN/Inf in a state, tension or force: nothing changed
   kWarning,       ///< MuJoCo raised a warning (bad qacc, singular inertia...) during the call
 };
+
+[[nodiscard]] constexpr std::string_view to_string(MujocoStatus s) noexcept {
+  switch (s) {
+    case MujocoStatus::kOk:
+      return "ok";
+    case MujocoStatus::kInvalidInput:
+      return "invalid_input";
+    case MujocoStatus::kWarning:
+      return "warning";
+  }
+  return "unknown";
+}
 
 /// rlc's leg, optionally with `Ropes` ropes, simulated by MuJoCo.
 template <int Ropes = 6>
@@ -96,7 +110,7 @@ class MujocoLegPlant {
 
   /// Sets θ, θ̇ (rad, rad/s), zero controls and applied forces, time kept, and
   /// runs mj_forward so that every query below refers to this state.
-  MujocoStatus set_state(const Vector2& q_rad, const Vector2& dq_rad_s) noexcept {
+  [[nodiscard]] MujocoStatus set_state(const Vector2& q_rad, const Vector2& dq_rad_s) noexcept {
     if (!q_rad.allFinite() || !dq_rad_s.allFinite()) return MujocoStatus::kInvalidInput;
     mjData* d = data_.get();
     for (int j = 0; j < 2; ++j) {
@@ -109,7 +123,7 @@ class MujocoLegPlant {
   }
 
   /// mj_forward at the current state, controls and applied forces.
-  MujocoStatus forward() noexcept {
+  [[nodiscard]] MujocoStatus forward() noexcept {
     const int before = warnings();
     mj_forward(model_.get(), data_.get());
     return warnings() == before ? MujocoStatus::kOk : MujocoStatus::kWarning;
@@ -173,7 +187,8 @@ class MujocoLegPlant {
   /// mj_step (one timestep, the model's integrator, both held over the step).
   /// After a step the queries above refer to the state BEFORE the step until
   /// forward() is called; position/velocity are the new state.
-  MujocoStatus step(const TensionVector& tensions_n, const Vector2& joint_force_nm) noexcept {
+  [[nodiscard]] MujocoStatus step(const TensionVector& tensions_n,
+                                  const Vector2& joint_force_nm) noexcept {
     if (!tensions_n.allFinite() || !joint_force_nm.allFinite()) return MujocoStatus::kInvalidInput;
     mjData* d = data_.get();
     if (has_ropes())
@@ -184,13 +199,13 @@ class MujocoLegPlant {
     return warnings() == before ? MujocoStatus::kOk : MujocoStatus::kWarning;
   }
   /// Step with joint forces only (no ropes or zero tensions).
-  MujocoStatus step(const Vector2& joint_force_nm) noexcept {
+  [[nodiscard]] MujocoStatus step(const Vector2& joint_force_nm) noexcept {
     return step(TensionVector::Zero(), joint_force_nm);
   }
 
   /// Model timestep (s); may be changed (> 0, finite).
   double timestep_s() const noexcept { return model_->opt.timestep; }
-  MujocoStatus set_timestep(double dt_s) noexcept {
+  [[nodiscard]] MujocoStatus set_timestep(double dt_s) noexcept {
     if (!(std::isfinite(dt_s) && dt_s > 0)) return MujocoStatus::kInvalidInput;
     model_->opt.timestep = dt_s;
     return MujocoStatus::kOk;

@@ -29,6 +29,7 @@
 #include "rlc/model/measurement_noise.hpp"
 #include "rlc/safety/safety_supervisor.hpp"
 #include "rlc/safety/supervisor_config.hpp"
+#include "rlc/scenario/controllers.hpp"
 #include "rlc/sim/closed_loop.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 #include "rlc/trajectory/presets.hpp"
@@ -58,7 +59,6 @@ inline constexpr int kScenarioMaxBasisSize = 100000;
 inline constexpr double kHipHeightFraction = 0.530;
 
 enum class TrajectorySource { kPaper, kCoefficients };  ///< "paper" | "custom"
-enum class ControllerType { kRlc, kPd };                ///< "rlc" | "pd"
 enum class PdGainSource { kMatched, kExplicit };        ///< "matched" | "explicit"
 enum class DisturbanceType { kNone, kStep, kSmooth };   ///< "none" | "step" | "smooth"
 enum class RopeGeometrySource { kDefault, kExplicit };  ///< "default" | "explicit"
@@ -102,9 +102,10 @@ struct TrajectoryScenario {
 };
 
 /// [controller]: RLC gains (eq. 19) and the PD baseline. `type` says which one
-/// a single-controller run uses; paper_reproduction runs both.
+/// a single-controller run uses (a name in kControllers, scenario/controllers.hpp);
+/// paper_reproduction runs RLC and PD.
 struct ControllerScenario {
-  ControllerType type{ControllerType::kRlc};
+  std::string type{"rlc"};
   RlcGains<double, 2> rlc{presets::tuned_default<double>()};
   PdGainSource pd_source{PdGainSource::kMatched};  ///< kMatched: pd_gains_matching(rlc)
   PdGains<double, 2> pd{};                         ///< used with kExplicit
@@ -469,6 +470,10 @@ struct Scenario {
   }
 
   void validate_controller() const {
+    if (!is_registered_controller(controller.type))
+      detail::throw_config_error(
+          "controller.type", controller.type,
+          "unknown controller (expected " + registered_controller_names() + ")");
     const auto& g = controller.rlc;
     detail::relay_config_error({{"rlc.", "controller.rlc."}}, [&] { g.validate(); });
     if (g.basis_size > kScenarioMaxBasisSize)

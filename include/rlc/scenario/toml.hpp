@@ -469,7 +469,10 @@ inline void read_controller(const Table& root, Scenario& s) {
   const auto c = root.table("controller", {"type", "rlc", "pd"});
   if (!c) return;
   auto& d = s.controller;
-  c->choice_required("type", d.type, {{"rlc", ControllerType::kRlc}, {"pd", ControllerType::kPd}});
+  if (!c->text("type", d.type)) c->missing("type", registered_controller_names());
+  if (!is_registered_controller(d.type))
+    c->fail("type", *c->get("type"),
+            "unknown value \"" + d.type + "\" (expected " + registered_controller_names() + ")");
   if (const auto r = c->table("rlc", {"preset",
                                       "lambda",
                                       "kp",
@@ -957,7 +960,7 @@ inline std::string to_toml(const Scenario& s) {
   const auto& c = s.controller;
   const auto& g = c.rlc;
   w.table("controller");
-  w.key("type", c.type == ControllerType::kRlc ? "\"rlc\"" : "\"pd\"",
+  w.key("type", "\"" + c.type + "\"",
         "rlc | pd: the controller of a single-controller run");
   w.table("controller.rlc", "eq. (19); every field explicit");
   w.key("lambda", toml_array(g.lambda), "Lambda, 1/s");
