@@ -47,8 +47,9 @@ struct SupervisorConfig {
   Vector max_torque_nm = Vector::Constant(Scalar(100));                      ///< > 0
   TensionLimits<Scalar, Ropes> tension{};  ///< [T_min, T_max] (N); T_min is the safe preload
   /// Consecutive periods without fresh feedback (read failed, or the sequence
-  /// echo did not advance) that are bridged by holding the last command; one
-  /// more latches kFeedbackTimeout / kFeedbackStale. 0: fault at the first.
+  /// echo did not advance) bridged without a fault: SafetyVerdict::kSafeOutput
+  /// (controller skipped, every rope at T_min); one more latches
+  /// kFeedbackTimeout / kFeedbackStale. 0: fault at the first.
   int max_stale_periods{2};
   /// Consecutive failed command writes tolerated; one more: kCommandHeartbeat.
   int max_write_failures{2};
