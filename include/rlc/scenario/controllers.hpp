@@ -26,6 +26,8 @@ struct ControllerEntry {
   std::string_view label;
   Make make;
 };
+template <typename Make>
+ControllerEntry(std::string_view, std::string_view, Make) -> ControllerEntry<Make>;
 
 namespace detail {
 template <typename T>
