@@ -1,6 +1,7 @@
 // A scripted S7 peer on 127.0.0.1 for client tests that a Snap7 server cannot
-// stage: refused ISO connects, fragmented or trickled replies, late replies,
-// wrong PDU references, header error classes. Its framing is written here
+// stage: refused ISO connects, silent or foreign (non-S7) servers, fragmented
+// or trickled replies, late replies, oversized frames, wrong PDU references,
+// header error classes. Its framing is written here
 // from the wire format, independently of rlc/transport/s7_protocol.hpp.
 #pragma once
 
@@ -24,7 +25,10 @@
 namespace rlc::test {
 
 struct FakePeerOptions {
-  enum class OnConnect { kConfirm, kDisconnectRequest, kClose };
+  /// Answer to the COTP Connection Request: confirm; refuse (COTP DR); close
+  /// the TCP link; never answer (hold the link open); answer like a web
+  /// server (not TPKT); answer a TPKT/COTP Data TPDU instead of a Confirm.
+  enum class OnConnect { kConfirm, kDisconnectRequest, kClose, kSilent, kHttp, kDataTpdu };
   OnConnect on_connect{OnConnect::kConfirm};
   std::uint16_t pdu{480};              ///< PDU length answered to Setup Communication
   int fragments{1};                    ///< DT TPDUs per Read/Write reply
@@ -39,6 +43,9 @@ struct FakePeerOptions {
   std::uint16_t db_number{1};
   std::size_t db_size{2048};
   std::uint64_t mutate_seed{0};  ///< non-zero: corrupt Read/Write replies (see set_mutating)
+  /// 0-based Read/Write job index whose reply is a TPKT header announcing
+  /// 65535 bytes followed by a few bytes, then silence (link held open).
+  int oversize_job{-1};
 };
 
 /// One Read/Write Var job as the peer saw it.
@@ -97,6 +104,12 @@ class FakeS7Peer {
       if (::poll(&p, 1, 20) > 0) return true;
     }
     return false;
+  }
+  /// Holds the link open without answering until the client closes it.
+  void hold(int fd) {
+    std::uint8_t sink[256];
+    while (wait_readable(fd))
+      if (::recv(fd, sink, sizeof sink, 0) <= 0) return;
   }
   bool recv_exact(int fd, std::uint8_t* p, std::size_t n) {
     while (n > 0) {
@@ -185,6 +198,16 @@ class FakeS7Peer {
     Bytes f;
     if (!recv_frame(fd, f) || f.size() < 7 || f[5] != 0xE0) return;
     if (opt_.on_connect == FakePeerOptions::OnConnect::kClose) return;
+    if (opt_.on_connect == FakePeerOptions::OnConnect::kSilent) return hold(fd);
+    if (opt_.on_connect == FakePeerOptions::OnConnect::kHttp) {
+      const char reply[] = "HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n";
+      send_bytes(fd, Bytes(reply, reply + sizeof reply - 1));
+      return hold(fd);
+    }
+    if (opt_.on_connect == FakePeerOptions::OnConnect::kDataTpdu) {
+      send_bytes(fd, {0x03, 0x00, 0x00, 0x0A, 0x02, 0xF0, 0x80, 0x32, 0x07, 0x00});
+      return hold(fd);
+    }
     if (opt_.on_connect == FakePeerOptions::OnConnect::kDisconnectRequest) {
       send_bytes(fd, {0x03, 0x00, 0x00, 0x0B, 0x06, 0x80, 0x00, 0x01, 0x00, 0x01, 0x00});
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -221,6 +244,10 @@ class FakeS7Peer {
       }
       const int this_job = job++;
       if (this_job == opt_.delay_job) std::this_thread::sleep_for(opt_.delay);
+      if (this_job == opt_.oversize_job) {
+        send_bytes(fd, {0x03, 0x00, 0xFF, 0xFF, 0x02, 0xF0, 0x80, 0x32, 0x03, 0x00});
+        return hold(fd);
+      }
       if (this_job == opt_.disconnect_after_jobs) {
         send_bytes(fd, {0x03, 0x00, 0x00, 0x0B, 0x06, 0x80, 0x00, 0x01, 0x00, 0x01, 0x00});
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

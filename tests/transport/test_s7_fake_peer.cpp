@@ -6,10 +6,20 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <chrono>
 #include <map>
 #include <numeric>
+#include <ostream>
+#include <set>
 #include <vector>
+
+namespace rlc {
+// Readable statuses in gtest messages.
+void PrintTo(TransportStatus s, std::ostream* os) {
+  *os << to_string(s);
+}
+}  // namespace rlc
 
 namespace {
 
@@ -42,13 +52,79 @@ TEST(S7FakePeer, DisconnectRequestOnConnectIsRejected) {
   EXPECT_FALSE(client.connected());
 }
 
-TEST(S7FakePeer, PeerClosingOnConnectIsRejected) {
+// A link dropped during the connect says nothing about rack/slot: it is a
+// lost link (kDisconnected), not kConnectionRejected.
+TEST(S7FakePeer, PeerClosingOnConnectIsDisconnectedNotRejected) {
   FakePeerOptions o;
   o.on_connect = FakePeerOptions::OnConnect::kClose;
   FakeS7Peer peer(o);
   rlc::S7Client client(config_for(peer));
-  EXPECT_EQ(client.connect(in(2000ms)), TransportStatus::kConnectionRejected);
+  const auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.connect(in(2000ms)), TransportStatus::kDisconnected);
+  EXPECT_LT(ms_since(t0), 500.0);  // noticed at once, not at the deadline
   EXPECT_FALSE(client.connected());
+}
+
+// A server that accepts TCP and never answers the COTP Connection Request:
+// kTimeout at the deadline (not before, not much after).
+TEST(S7FakePeer, SilentPeerOnConnectIsTimeout) {
+  FakePeerOptions o;
+  o.on_connect = FakePeerOptions::OnConnect::kSilent;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  const auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.connect(t0 + 150ms), TransportStatus::kTimeout);
+  const double took = ms_since(t0);
+  EXPECT_GE(took, 150.0);
+  EXPECT_LT(took, 150.0 + 50.0);  // scheduling slack
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(peer.connections(), 1);  // TCP did connect: the timeout is the ISO layer's
+}
+
+// A peer that speaks TCP but not ISO-on-TCP/S7 (a web server on port 102, a
+// wrong IP): kProtocolMismatch at once, distinct from a rack/slot refusal.
+TEST(S7FakePeer, ForeignServerOnConnectIsProtocolMismatch) {
+  for (const auto mode :
+       {FakePeerOptions::OnConnect::kHttp, FakePeerOptions::OnConnect::kDataTpdu}) {
+    FakePeerOptions o;
+    o.on_connect = mode;
+    FakeS7Peer peer(o);
+    rlc::S7Client client(config_for(peer));
+    const auto t0 = rlc::TransportClock::now();
+    EXPECT_EQ(client.connect(in(2000ms)), TransportStatus::kProtocolMismatch);
+    EXPECT_LT(ms_since(t0), 500.0);
+    EXPECT_FALSE(client.connected());
+  }
+}
+
+// Each errno a non-blocking TCP connect can end with maps to its class. The
+// unreachable cases cannot be staged on loopback (and no test may send
+// traffic elsewhere), so the classifier is tested on its own.
+TEST(S7Client, TcpConnectErrnoClassification) {
+  using rlc::tcp_connect_error_status;
+  EXPECT_EQ(tcp_connect_error_status(ECONNREFUSED), TransportStatus::kConnectionRefused);
+  EXPECT_EQ(tcp_connect_error_status(EHOSTUNREACH), TransportStatus::kUnreachable);
+  EXPECT_EQ(tcp_connect_error_status(ENETUNREACH), TransportStatus::kUnreachable);
+  EXPECT_EQ(tcp_connect_error_status(EHOSTDOWN), TransportStatus::kUnreachable);
+  EXPECT_EQ(tcp_connect_error_status(ENETDOWN), TransportStatus::kUnreachable);
+  EXPECT_EQ(tcp_connect_error_status(ETIMEDOUT), TransportStatus::kTimeout);
+  EXPECT_EQ(tcp_connect_error_status(ECONNRESET), TransportStatus::kDisconnected);
+  EXPECT_EQ(tcp_connect_error_status(EPIPE), TransportStatus::kDisconnected);
+}
+
+// Status names: snake_case, distinct, none falls through to "unknown".
+TEST(S7Client, StatusNamesAreDistinctSnakeCase) {
+  std::set<std::string_view> names;
+  const int last = static_cast<int>(TransportStatus::kProtocolMismatch);
+  for (int v = 0; v <= last; ++v) {
+    const auto name = rlc::to_string(static_cast<TransportStatus>(v));
+    EXPECT_NE(name, "unknown") << v;
+    EXPECT_TRUE(names.insert(name).second) << name;
+    for (const char c : name) EXPECT_TRUE((c >= 'a' && c <= 'z') || c == '_') << name;
+  }
+  EXPECT_EQ(rlc::to_string(TransportStatus::kOk), "ok");
+  EXPECT_EQ(rlc::to_string(TransportStatus::kConnectionRefused), "connection_refused");
+  EXPECT_EQ(rlc::to_string(static_cast<TransportStatus>(last + 1)), "unknown");
 }
 
 TEST(S7FakePeer, NothingListeningIsConnectionRefused) {
@@ -63,6 +139,88 @@ TEST(S7FakePeer, NothingListeningIsConnectionRefused) {
   const auto t0 = rlc::TransportClock::now();
   EXPECT_EQ(client.connect(in(1000ms)), TransportStatus::kConnectionRefused);
   EXPECT_LT(ms_since(t0), 500.0);
+  EXPECT_EQ(client.last_errno(), ECONNREFUSED);
+}
+
+// A command must never go out after its deadline: a call whose deadline has
+// passed sends nothing (the peer sees no job) and does not touch the link.
+TEST(S7FakePeer, PastDeadlineSendsNothing) {
+  FakeS7Peer peer(FakePeerOptions{});
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  const std::uint8_t data[4] = {1, 2, 3, 4};
+  std::uint8_t back[4] = {};
+  const auto past = rlc::TransportClock::now() - 1ms;
+  EXPECT_EQ(client.write_db(1, 0, data, past), TransportStatus::kTimeout);
+  EXPECT_EQ(client.read_db(1, 0, back, past), TransportStatus::kTimeout);
+  // Exactly at the deadline is too late as well.
+  const auto now = rlc::TransportClock::now();
+  EXPECT_EQ(client.write_db(1, 0, data, now), TransportStatus::kTimeout);
+  std::this_thread::sleep_for(50ms);  // anything sent would have arrived by now
+  EXPECT_TRUE(peer.jobs().empty());
+  EXPECT_EQ(client.stats().jobs, 0u);
+  EXPECT_TRUE(client.connected());
+  // The link is intact: the next call in time goes through, and it is the
+  // only job the peer ever saw.
+  ASSERT_EQ(client.write_db(1, 0, data, in(1000ms)), TransportStatus::kOk);
+  ASSERT_EQ(client.read_db(1, 0, back, in(1000ms)), TransportStatus::kOk);
+  EXPECT_EQ(std::vector<std::uint8_t>(back, back + 4), std::vector<std::uint8_t>(data, data + 4));
+  EXPECT_EQ(peer.jobs().size(), 2u);
+}
+
+// Disconnected with a passed deadline: no reconnect attempt either.
+TEST(S7FakePeer, PastDeadlineDoesNotReconnect) {
+  FakeS7Peer peer(FakePeerOptions{});
+  auto cfg = config_for(peer);
+  cfg.reconnect_interval = 0ms;
+  rlc::S7Client client(cfg);
+  const std::uint8_t data[2] = {5, 6};
+  EXPECT_EQ(client.write_db(1, 0, data, rlc::TransportClock::now() - 1ms),
+            TransportStatus::kTimeout);
+  EXPECT_EQ(client.stats().connect_attempts, 0u);
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(peer.connections(), 0);
+}
+
+// A frame announcing more bytes than the receive buffer holds can never
+// complete: kProtocolError at once, not kTimeout at the deadline.
+TEST(S7FakePeer, OversizedTpktFailsAtOnce) {
+  FakePeerOptions o;
+  o.oversize_job = 0;
+  FakeS7Peer peer(o);
+  rlc::S7Client client(config_for(peer));
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[8];
+  const auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.read_db(1, 0, b, t0 + 2000ms), TransportStatus::kProtocolError);
+  EXPECT_LT(ms_since(t0), 500.0);
+  EXPECT_FALSE(client.connected());  // the byte stream is in doubt
+}
+
+// The chunk sizes follow the negotiated PDU, and are 0 while disconnected
+// (the next connect may negotiate another PDU).
+TEST(S7FakePeer, ChunkSizesOnlyWhileConnected) {
+  FakePeerOptions o;
+  o.pdu = 240;
+  o.disconnect_after_jobs = 0;
+  FakeS7Peer peer(o);
+  auto cfg = config_for(peer);
+  cfg.auto_reconnect = false;
+  rlc::S7Client client(cfg);
+  EXPECT_EQ(client.max_read_chunk(), 0u);
+  EXPECT_EQ(client.max_write_chunk(), 0u);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  EXPECT_EQ(client.max_read_chunk(), 240u - 18u);
+  EXPECT_EQ(client.max_write_chunk(), 240u - 28u);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(1000ms)), TransportStatus::kDisconnected);  // peer DR
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(client.max_read_chunk(), 0u);
+  EXPECT_EQ(client.max_write_chunk(), 0u);
+  EXPECT_EQ(client.pdu_length(), 0u);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  client.disconnect();
+  EXPECT_EQ(client.max_read_chunk(), 0u);
 }
 
 TEST(S7FakePeer, JobsFitTheNegotiatedPdu) {
@@ -209,6 +367,31 @@ TEST(S7FakePeer, OverdueReplyDropsLinkAndReconnects) {
   EXPECT_EQ(client.stats().connects, 2u);
 }
 
+// After a timed-out job, the next call waits for the stale reply only until
+// stale_reply_timeout; then it drops the link and reconnects within its OWN
+// deadline instead of returning kTimeout early.
+TEST(S7FakePeer, OverdueStaleReplyReconnectsWithinTheCallsDeadline) {
+  FakePeerOptions o;
+  o.delay_job = 0;
+  o.delay = 600ms;  // the peer answers job 0, then serves the next connection
+  FakeS7Peer peer(o);
+  auto cfg = config_for(peer);
+  cfg.stale_reply_timeout = 100ms;
+  rlc::S7Client client(cfg);
+  ASSERT_EQ(client.connect(in(2000ms)), TransportStatus::kOk);
+  std::uint8_t b[4];
+  EXPECT_EQ(client.read_db(1, 0, b, in(20ms)), TransportStatus::kTimeout);
+  const auto t0 = rlc::TransportClock::now();
+  EXPECT_EQ(client.read_db(1, 0, b, t0 + 3000ms), TransportStatus::kOk);
+  const double took = ms_since(t0);
+  EXPECT_GT(took, 100.0 - 25.0);  // the stale window was waited for
+  EXPECT_LT(took, 3000.0);
+  EXPECT_TRUE(client.connected());
+  EXPECT_EQ(client.stats().link_drops, 1u);
+  EXPECT_EQ(client.stats().connects, 2u);
+  EXPECT_EQ(client.stats().stale_replies, 0u);
+}
+
 TEST(S7FakePeer, DisconnectRequestMidSession) {
   FakePeerOptions o;
   o.disconnect_after_jobs = 2;
@@ -290,7 +473,8 @@ TEST(S7FakePeer, SurvivesCorruptedRepliesAndRecovers) {
     const auto s = (i % 3 == 0) ? client.write_db(1, 8, std::span<const std::uint8_t>(b), t0 + 5ms)
                                 : client.read_db(1, 8, b, t0 + 5ms);
     ++seen[s];
-    ASSERT_LE(static_cast<int>(s), static_cast<int>(TransportStatus::kIncomplete));
+    ASSERT_LE(static_cast<int>(s), static_cast<int>(TransportStatus::kProtocolMismatch));
+    ASSERT_NE(s, TransportStatus::kIncomplete);
     EXPECT_LT(ms_since(t0), 5.0 + 25.0);
   }
   EXPECT_GT(seen[TransportStatus::kProtocolError] + seen[TransportStatus::kTimeout], 50);

@@ -1,5 +1,5 @@
 // S7 frame builders and reply parsers against frames written by hand from
-// the wire format (shared/reference/s7-protocol.md).
+// the wire format (RFC 1006 TPKT, ISO 8073 COTP, S7 Read/Write Var).
 #include "rlc/transport/s7_protocol.hpp"
 
 #include <gtest/gtest.h>
@@ -170,6 +170,50 @@ TEST(S7Parse, ReadReplyData) {
   auto r = read_reply(9, 0xFF, 0x04, data, 40);
   r[9] += 1;
   EXPECT_EQ(s7::parse_read_reply(r, 9, out, err), TransportStatus::kProtocolError);
+}
+
+// A read reply whose item carries one byte less than its own length field
+// says (header lengths consistent, so only the item check can catch it):
+// refused, and the caller's buffer is not touched.
+TEST(S7Parse, ReadReplyOneByteShortIsRejected) {
+  s7::ReplyError err;
+  for (const std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{5}, std::size_t{64}}) {
+    Bytes data(n - 1);
+    for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i + 1);
+    std::vector<std::uint8_t> out(n, 0xEE);
+    // BYTE transport size (length in bits) and octet string (length in bytes).
+    const auto bits = static_cast<std::uint16_t>(8 * n);
+    EXPECT_EQ(s7::parse_read_reply(read_reply(3, 0xFF, 0x04, data, bits), 3, out, err),
+              TransportStatus::kProtocolError)
+        << n;
+    EXPECT_EQ(s7::parse_read_reply(read_reply(3, 0xFF, 0x09, data, static_cast<std::uint16_t>(n)),
+                                   3, out, err),
+              TransportStatus::kProtocolError)
+        << n;
+    EXPECT_EQ(out, std::vector<std::uint8_t>(n, 0xEE)) << n;
+    // The same reply with the byte present is accepted (the check is exact).
+    data.push_back(static_cast<std::uint8_t>(n));
+    EXPECT_EQ(s7::parse_read_reply(read_reply(3, 0xFF, 0x04, data, bits), 3, out, err),
+              TransportStatus::kOk)
+        << n;
+    EXPECT_EQ(out, data) << n;
+  }
+  // Header data length one byte more than the PDU holds (the S7 header lies).
+  auto r = read_reply(9, 0xFF, 0x04, {1, 2, 3, 4}, 32);
+  r.pop_back();
+  std::array<std::uint8_t, 4> four{};
+  EXPECT_EQ(s7::parse_read_reply(r, 9, four, err), TransportStatus::kProtocolError);
+  // A TPKT frame one byte short of its length field is never a whole frame.
+  const Bytes f = iso(read_reply(9, 0xFF, 0x04, {1, 2, 3, 4}, 32));
+  std::array<std::uint8_t, 256> storage{};
+  s7::PduReassembler reasm(storage);
+  std::size_t used = 0;
+  EXPECT_EQ(s7::consume_frames(Bytes(f.begin(), f.end() - 1), reasm, used),
+            TransportStatus::kIncomplete);
+  EXPECT_EQ(used, 0u);
+  s7::DataTpdu dt;
+  EXPECT_EQ(s7::parse_data_tpdu(Bytes(f.begin(), f.end() - 1), dt),
+            TransportStatus::kProtocolError);
 }
 
 TEST(S7Parse, ReadReplyItemCodes) {

@@ -9,9 +9,12 @@
 // - Large ranges are split into jobs that fit the negotiated PDU: at most
 //   PDU − 18 data bytes per read, PDU − 28 per write. Each job carries a new
 //   PDU reference, checked in the reply.
+// - A call whose deadline has already passed sends nothing (kTimeout): a
+//   command must never reach the PLC after its deadline.
 // - A job whose reply misses the deadline returns kTimeout but keeps the link:
 //   the late reply is awaited (and discarded) at the start of the next call.
-//   If it has not arrived within stale_reply_timeout the link is dropped.
+//   If it has not arrived within stale_reply_timeout the link is dropped and
+//   (auto_reconnect) that call connects again within its own deadline.
 // - Link loss (peer closed/reset, COTP disconnect, malformed reply, timeout
 //   while sending, stale reply overdue) closes the socket. With auto_reconnect
 //   (the default) the next call connects again within its own deadline, at
@@ -41,6 +44,26 @@
 #include <vector>
 
 namespace rlc {
+
+/// Status of a failed TCP connect from its errno (connect() or SO_ERROR):
+/// refused (host up, port closed), unreachable (no route: ICMP host/network
+/// unreachable, no local route), timed out (SYN unanswered), else a lost link.
+[[nodiscard]] constexpr TransportStatus tcp_connect_error_status(int err) noexcept {
+  switch (err) {
+    case ECONNREFUSED:
+      return TransportStatus::kConnectionRefused;
+    case EHOSTUNREACH:
+    case ENETUNREACH:
+    case EHOSTDOWN:
+    case ENETDOWN:
+    case EADDRNOTAVAIL:
+      return TransportStatus::kUnreachable;
+    case ETIMEDOUT:
+      return TransportStatus::kTimeout;
+    default:
+      return TransportStatus::kDisconnected;
+  }
+}
 
 /// Connection parameters of an S7Client.
 struct S7ClientConfig {
@@ -100,8 +123,15 @@ class S7Client {
   bool connected() const noexcept { return fd_ >= 0; }
   /// Negotiated PDU length (0 while disconnected).
   std::uint16_t pdu_length() const noexcept { return connected() ? pdu_length_ : 0; }
-  std::size_t max_read_chunk() const noexcept { return pdu_length_ - s7::kReadReplyOverhead; }
-  std::size_t max_write_chunk() const noexcept { return pdu_length_ - s7::kWriteJobOverhead; }
+  /// Data bytes per Read Var job for the negotiated PDU (0 while disconnected:
+  /// the next connect negotiates the PDU anew, the last one says nothing).
+  std::size_t max_read_chunk() const noexcept {
+    return connected() ? pdu_length_ - s7::kReadReplyOverhead : 0;
+  }
+  /// Data bytes per Write Var job (0 while disconnected).
+  std::size_t max_write_chunk() const noexcept {
+    return connected() ? pdu_length_ - s7::kWriteJobOverhead : 0;
+  }
   const S7ClientStats& stats() const noexcept { return stats_; }
   /// Details of the last reply error (error class/code, item return code).
   const s7::ReplyError& last_reply_error() const noexcept { return last_error_; }
@@ -109,10 +139,19 @@ class S7Client {
   int last_errno() const noexcept { return last_errno_; }
 
   /// TCP connect, COTP connect (rack/slot TSAP), Setup Communication. Drops
-  /// an existing link first. kConnectionRefused: nothing listens;
-  /// kConnectionRejected: the peer refused or dropped the ISO connection
-  /// (what a real S7 CPU does for a wrong rack/slot).
-  TransportStatus connect(Deadline deadline) noexcept {
+  /// an existing link first. Failures:
+  ///  - kConnectionRefused: the host answered, nothing listens on the port;
+  ///  - kUnreachable: no route to the host or network;
+  ///  - kTimeout: no answer (TCP SYN or COTP connect) before the deadline;
+  ///  - kConnectionRejected: the peer refused the ISO connection with a COTP
+  ///    Disconnect Request / Error TPDU (an S7 CPU: wrong rack/slot/TSAP);
+  ///  - kDisconnected: the peer closed or reset the link during the connect
+  ///    (some CPUs do this for a wrong rack/slot; so does a busy or foreign
+  ///    server) — see last_errno();
+  ///  - kProtocolMismatch: the peer answered, but not as an S7 CPU (not a
+  ///    TPKT/COTP Connection Confirm or an S7 Setup Communication reply);
+  ///  - kPeerError: the CPU refused Setup Communication (last_reply_error()).
+  [[nodiscard]] TransportStatus connect(Deadline deadline) noexcept {
     close_socket();
     ++stats_.connect_attempts;
     const TransportStatus s = do_connect(deadline);
@@ -125,33 +164,34 @@ class S7Client {
     }
     return s;
   }
-  TransportStatus connect() noexcept {
+  [[nodiscard]] TransportStatus connect() noexcept {
     return connect(TransportClock::now() + cfg_.connect_timeout);
   }
 
   /// Same as connect(deadline): drops the link and connects again.
-  TransportStatus reconnect(Deadline deadline) noexcept { return connect(deadline); }
+  [[nodiscard]] TransportStatus reconnect(Deadline deadline) noexcept { return connect(deadline); }
 
   /// Closes the link (no automatic reconnect until the next call).
   void disconnect() noexcept { close_socket(); }
 
   /// Reads out.size() bytes of DB `db` from byte `start`.
-  TransportStatus read_db(std::uint16_t db, std::uint32_t start, std::span<std::uint8_t> out,
-                          Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus read_db(std::uint16_t db, std::uint32_t start,
+                                        std::span<std::uint8_t> out, Deadline deadline) noexcept {
     return read_area(s7::Area::kDB, db, start, out, deadline);
   }
   /// Writes data to DB `db` from byte `start`.
-  TransportStatus write_db(std::uint16_t db, std::uint32_t start,
-                           std::span<const std::uint8_t> data, Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus write_db(std::uint16_t db, std::uint32_t start,
+                                         std::span<const std::uint8_t> data,
+                                         Deadline deadline) noexcept {
     return write_area(s7::Area::kDB, db, start, data, deadline);
   }
 
   /// Reads a byte range of any area (db ignored outside kDB). On failure the
   /// content of `out` is unspecified (earlier chunks may have been copied).
-  TransportStatus read_area(s7::Area area, std::uint16_t db, std::uint32_t start,
-                            std::span<std::uint8_t> out, Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus read_area(s7::Area area, std::uint16_t db, std::uint32_t start,
+                                          std::span<std::uint8_t> out, Deadline deadline) noexcept {
     if (out.empty() || !range_ok(start, out.size())) return TransportStatus::kInvalidArgument;
-    if (const auto s = ensure_connected(deadline); s != TransportStatus::kOk) return s;
+    if (const auto s = prepare_call(deadline); s != TransportStatus::kOk) return s;
     const std::size_t chunk = max_read_chunk();
     for (std::size_t off = 0; off < out.size(); off += chunk) {
       const std::size_t n = std::min(chunk, out.size() - off);
@@ -169,10 +209,11 @@ class S7Client {
   }
 
   /// Writes a byte range of any area (db ignored outside kDB).
-  TransportStatus write_area(s7::Area area, std::uint16_t db, std::uint32_t start,
-                             std::span<const std::uint8_t> data, Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus write_area(s7::Area area, std::uint16_t db, std::uint32_t start,
+                                           std::span<const std::uint8_t> data,
+                                           Deadline deadline) noexcept {
     if (data.empty() || !range_ok(start, data.size())) return TransportStatus::kInvalidArgument;
-    if (const auto s = ensure_connected(deadline); s != TransportStatus::kOk) return s;
+    if (const auto s = prepare_call(deadline); s != TransportStatus::kOk) return s;
     const std::size_t chunk = max_write_chunk();
     for (std::size_t off = 0; off < data.size(); off += chunk) {
       const std::size_t n = std::min(chunk, data.size() - off);
@@ -232,6 +273,20 @@ class S7Client {
     if (s == TransportStatus::kProtocolError || s == TransportStatus::kDisconnected)
       return drop_link(s);
     return s;
+  }
+
+  TransportStatus expired() noexcept {
+    ++stats_.timeouts;
+    return TransportStatus::kTimeout;
+  }
+
+  /// Start of every read/write: nothing at all once the deadline has passed
+  /// (not even a reconnect); else the previous job's late reply, then the link.
+  TransportStatus prepare_call(Deadline deadline) noexcept {
+    if (TransportClock::now() >= deadline) return expired();
+    if (pending_)
+      if (const auto s = drain_pending(deadline); s != TransportStatus::kOk) return s;
+    return ensure_connected(deadline);
   }
 
   TransportStatus ensure_connected(Deadline deadline) noexcept {
@@ -307,6 +362,17 @@ class S7Client {
     rx_len_ -= n;
   }
 
+  /// kProtocolError at once when the frame at the front of rx_ announces more
+  /// bytes than rx_ holds: it can never complete, waiting would only burn
+  /// the deadline.
+  TransportStatus check_front_frame_fits() const noexcept {
+    std::size_t frame_size = 0;
+    if (s7::parse_tpkt_header({rx_.data(), rx_len_}, frame_size) == TransportStatus::kOk &&
+        frame_size > rx_.size())
+      return TransportStatus::kProtocolError;
+    return TransportStatus::kOk;
+  }
+
   /// Receives one S7 PDU into reassembler_ (partial state survives a timeout).
   TransportStatus receive_pdu(Deadline deadline) noexcept {
     for (;;) {
@@ -314,6 +380,7 @@ class S7Client {
       const auto s = s7::consume_frames({rx_.data(), rx_len_}, reassembler_, used);
       drop_rx(used);
       if (s != TransportStatus::kIncomplete) return s;
+      if (const auto f = check_front_frame_fits(); f != TransportStatus::kOk) return f;
       if (const auto r = read_some(deadline); r != TransportStatus::kOk) return r;
     }
   }
@@ -324,18 +391,24 @@ class S7Client {
       const auto s = s7::parse_tpkt_header({rx_.data(), rx_len_}, frame_size);
       if (s == TransportStatus::kOk && frame_size <= rx_len_) return s;
       if (s != TransportStatus::kOk && s != TransportStatus::kIncomplete) return s;
+      if (const auto f = check_front_frame_fits(); f != TransportStatus::kOk) return f;
       if (const auto r = read_some(deadline); r != TransportStatus::kOk) return r;
     }
   }
 
-  /// Discards the reply of a job that timed out earlier.
+  /// Discards the reply of a job that timed out earlier. kOk also when the
+  /// reply is overdue (stale_reply_timeout): the link is dropped and the
+  /// caller goes on to reconnect within its own deadline, so the give-up
+  /// time of the old job never cuts the new call short.
   TransportStatus drain_pending(Deadline deadline) noexcept {
     const Deadline give_up = pending_since_ + cfg_.stale_reply_timeout;
     const auto s = receive_pdu(std::min(deadline, give_up));
     if (s == TransportStatus::kTimeout) {
-      ++stats_.timeouts;
-      if (TransportClock::now() >= give_up) return drop_link(TransportStatus::kTimeout);
-      return s;
+      if (TransportClock::now() >= give_up) {
+        drop_link(TransportStatus::kTimeout);
+        return TransportStatus::kOk;
+      }
+      return expired();  // this call's own deadline came first
     }
     if (s != TransportStatus::kOk) return drop_link(s);
     std::uint16_t ref = 0;
@@ -351,8 +424,8 @@ class S7Client {
   /// Sends tx_[0, len) and receives the reply PDU into reassembler_.
   TransportStatus transact(std::size_t len, std::uint16_t ref, Deadline deadline) noexcept {
     if (len == 0) return TransportStatus::kInvalidArgument;
-    if (pending_)
-      if (const auto s = drain_pending(deadline); s != TransportStatus::kOk) return s;
+    // Checked before every job of a split range too: never send late.
+    if (TransportClock::now() >= deadline) return expired();
     ++stats_.jobs;
     if (const auto s = send_all(len, deadline); s != TransportStatus::kOk) {
       if (s == TransportStatus::kTimeout) ++stats_.timeouts;
@@ -383,8 +456,7 @@ class S7Client {
     if (::connect(fd_, reinterpret_cast<const sockaddr*>(&addr_), sizeof addr_) != 0) {
       if (errno != EINPROGRESS && errno != EINTR) {
         last_errno_ = errno;
-        return errno == ECONNREFUSED ? TransportStatus::kConnectionRefused
-                                     : TransportStatus::kDisconnected;
+        return tcp_connect_error_status(last_errno_);
       }
       if (const auto s = wait_fd(POLLOUT, deadline); s != TransportStatus::kOk) return s;
       int err = 0;
@@ -392,30 +464,34 @@ class S7Client {
       ::getsockopt(fd_, SOL_SOCKET, SO_ERROR, &err, &err_len);
       if (err != 0) {
         last_errno_ = err;
-        return err == ECONNREFUSED ? TransportStatus::kConnectionRefused
-                                   : TransportStatus::kDisconnected;
+        return tcp_connect_error_status(err);
       }
     }
+    // From here the peer speaks TCP: a reply that is not S7 means a foreign
+    // server on the port (kProtocolMismatch), a close/reset stays
+    // kDisconnected, only an explicit COTP refusal is kConnectionRejected.
+    const auto not_s7 = [](TransportStatus s) {
+      return s == TransportStatus::kProtocolError ? TransportStatus::kProtocolMismatch : s;
+    };
     // ISO (COTP) connection with the rack/slot TSAP.
     std::size_t len = s7::build_connection_request(tx_, cfg_.local_tsap, called_tsap_);
-    if (const auto s = send_all(len, deadline); s != TransportStatus::kOk)
-      return s == TransportStatus::kTimeout ? s : TransportStatus::kConnectionRejected;
+    if (const auto s = send_all(len, deadline); s != TransportStatus::kOk) return s;
     std::size_t frame_size = 0;
     if (const auto s = receive_frame(deadline, frame_size); s != TransportStatus::kOk)
-      return s == TransportStatus::kDisconnected ? TransportStatus::kConnectionRejected : s;
+      return not_s7(s);
     std::size_t tpdu_size = 0;
     const auto cc = s7::parse_connection_confirm({rx_.data(), frame_size}, tpdu_size);
     drop_rx(frame_size);
-    if (cc != TransportStatus::kOk) return cc;
+    if (cc != TransportStatus::kOk) return not_s7(cc);
     // Setup Communication: PDU negotiation.
     const std::uint16_t ref = next_ref();
     len = s7::build_setup_communication(tx_, ref, cfg_.requested_pdu);
     if (const auto s = send_all(len, deadline); s != TransportStatus::kOk) return s;
-    if (const auto s = receive_pdu(deadline); s != TransportStatus::kOk) return s;
+    if (const auto s = receive_pdu(deadline); s != TransportStatus::kOk) return not_s7(s);
     std::uint16_t negotiated = 0;
     const auto s = s7::parse_setup_reply(reassembler_.pdu(), ref, negotiated, last_error_);
     reassembler_.reset();
-    if (s != TransportStatus::kOk) return s;
+    if (s != TransportStatus::kOk) return not_s7(s);
     const std::size_t usable =
         std::min<std::size_t>({negotiated, cfg_.requested_pdu, tpdu_size - s7::kCotpDtHeaderSize});
     if (usable < s7::kMinPduLength) return TransportStatus::kProtocolError;

@@ -31,13 +31,15 @@ class S7Transport {
 
   S7Client& client() noexcept { return client_; }
   const S7Client& client() const noexcept { return client_; }
-  TransportStatus connect(Deadline deadline) noexcept { return client_.connect(deadline); }
+  [[nodiscard]] TransportStatus connect(Deadline deadline) noexcept {
+    return client_.connect(deadline);
+  }
 
   /// Encodes and writes the command block. kBadBlock (nothing sent) when it
   /// does not encode; see last_codec_status().
   template <typename Scalar>
-  TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
-                                Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
+                                              Deadline deadline) noexcept {
     codec_status_ = encode(command, command_buf_);
     if (codec_status_ != CodecStatus::kOk) return TransportStatus::kBadBlock;
     return client_.write_db(cfg_.command_db, cfg_.command_offset, command_buf_, deadline);
@@ -46,7 +48,8 @@ class S7Transport {
   /// Reads and decodes the feedback block. kBadBlock (feedback untouched)
   /// when the bytes read do not decode; see last_codec_status().
   template <typename Scalar>
-  TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback, Deadline deadline) noexcept {
+  [[nodiscard]] TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
+                                              Deadline deadline) noexcept {
     const auto s = client_.read_db(cfg_.feedback_db, cfg_.feedback_offset, feedback_buf_, deadline);
     if (s != TransportStatus::kOk) return s;
     codec_status_ = decode(feedback_buf_, feedback);

@@ -136,8 +136,8 @@ class SimulatedPlc {
   /// Encodes `command`, decodes the bytes as the PLC, takes the command over.
   /// kBadBlock when it does not encode (nothing taken over), kTimeout when a
   /// dropped command was injected (nothing taken over).
-  TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
-                                Deadline /*deadline*/) noexcept {
+  [[nodiscard]] TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
+                                              Deadline /*deadline*/) noexcept {
     if (drop_commands_ > 0) {
       --drop_commands_;
       return TransportStatus::kTimeout;
@@ -172,8 +172,8 @@ class SimulatedPlc {
   /// its bytes into `feedback`. kTimeout (feedback untouched) while replies are
   /// dropped — the period still elapses; kBadBlock (untouched) for NaN on the
   /// wire.
-  TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
-                                Deadline /*deadline*/) noexcept {
+  [[nodiscard]] TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
+                                              Deadline /*deadline*/) noexcept {
     if (commands_ > 0) integrate_period();
     ++cycle_counter_;
     if (!frozen_) build_feedback_bytes();

@@ -12,25 +12,30 @@ namespace rlc {
 using TransportClock = std::chrono::steady_clock;
 using Deadline = TransportClock::time_point;
 
-/// Result of a transport call (connect, read, write) or of an S7 reply parser.
+/// Result of a transport call (connect, read, write) or of a protocol reply
+/// parser. The names are transport-neutral; the S7 mapping of each code is
+/// in docs/s7-data-blocks.md. The numeric values are stable (they are
+/// recorded as FaultRecord::detail): new codes are appended.
 enum class TransportStatus : std::uint8_t {
   kOk = 0,
-  kTimeout,             ///< deadline passed before the exchange completed
-  kDisconnected,        ///< not connected, peer closed/reset the link, or COTP disconnect
-  kConnectionRefused,   ///< TCP connect refused (nothing listens on host:port)
-  kConnectionRejected,  ///< TCP up but the ISO (COTP) connect was refused: wrong rack/slot/TSAP
-  kProtocolError,       ///< malformed or unexpected reply (bad framing, PDU reference mismatch)
-  kPeerError,           ///< job refused as a whole: non-zero S7 error class/code in the reply
-  kNoSuchObject,        ///< item return code 0x0A: the DB does not exist
-  kAddressError,        ///< item return code 0x05: address out of range (past the DB end)
-  kAccessDenied,        ///< item return code 0x03: access denied (PUT/GET not permitted)
-  kTypeNotSupported,    ///< item return code 0x06: transport size not supported
-  kDataTypeMismatch,    ///< item return code 0x07: data type / size inconsistent
-  kHardwareFault,       ///< item return code 0x01: hardware fault
-  kItemError,           ///< any other item return code (see S7Client::last_error())
-  kInvalidArgument,  ///< the caller's request cannot be sent (empty range, beyond 24-bit address)
-  kBadBlock,         ///< the block failed to encode/decode (see the CodecStatus)
-  kIncomplete,       ///< parsers only: more bytes are needed (never returned by a client call)
+  kTimeout,             ///< deadline passed before the exchange completed (connect: no answer)
+  kDisconnected,        ///< not connected, or the peer closed/reset the link (also during connect)
+  kConnectionRefused,   ///< TCP connect refused: the host is up, nothing listens on the port
+  kConnectionRejected,  ///< TCP up, the peer refused the session (S7: COTP DR/ER, rack/slot/TSAP)
+  kProtocolError,       ///< malformed or unexpected reply on an established link
+  kPeerError,           ///< job refused as a whole (S7: non-zero error class/code)
+  kNoSuchObject,        ///< the addressed object does not exist (S7 item code 0x0A: no such DB)
+  kAddressError,        ///< address out of range (S7 item code 0x05: past the DB end)
+  kAccessDenied,        ///< access denied (S7 item code 0x03: PUT/GET not permitted)
+  kTypeNotSupported,    ///< transport size not supported (S7 item code 0x06)
+  kDataTypeMismatch,    ///< data type / size inconsistent (S7 item code 0x07)
+  kHardwareFault,       ///< hardware fault (S7 item code 0x01)
+  kItemError,           ///< any other item return code (see S7Client::last_reply_error())
+  kInvalidArgument,   ///< the caller's request cannot be sent (empty range, beyond 24-bit address)
+  kBadBlock,          ///< the block failed to encode/decode (see the CodecStatus)
+  kIncomplete,        ///< parsers only: more bytes are needed (never returned by a client call)
+  kUnreachable,       ///< no route to the host or network (EHOSTUNREACH, ENETUNREACH, ...)
+  kProtocolMismatch,  ///< connect: the peer speaks TCP but not the PLC protocol (not an S7 CPU)
 };
 
 /// Result of encoding or decoding a command/feedback data block.
@@ -43,7 +48,8 @@ enum class CodecStatus : std::uint8_t {
   kBadLegMask,        ///< leg mask has bits above the supported legs
 };
 
-constexpr std::string_view to_string(TransportStatus s) noexcept {
+/// snake_case name of a TransportStatus (for logs and messages).
+[[nodiscard]] constexpr std::string_view to_string(TransportStatus s) noexcept {
   switch (s) {
     case TransportStatus::kOk:
       return "ok";
@@ -52,51 +58,56 @@ constexpr std::string_view to_string(TransportStatus s) noexcept {
     case TransportStatus::kDisconnected:
       return "disconnected";
     case TransportStatus::kConnectionRefused:
-      return "connection refused";
+      return "connection_refused";
     case TransportStatus::kConnectionRejected:
-      return "ISO connection rejected (rack/slot/TSAP)";
+      return "connection_rejected";
     case TransportStatus::kProtocolError:
-      return "protocol error";
+      return "protocol_error";
     case TransportStatus::kPeerError:
-      return "peer error (S7 error class/code)";
+      return "peer_error";
     case TransportStatus::kNoSuchObject:
-      return "object does not exist";
+      return "no_such_object";
     case TransportStatus::kAddressError:
-      return "address out of range";
+      return "address_error";
     case TransportStatus::kAccessDenied:
-      return "access denied";
+      return "access_denied";
     case TransportStatus::kTypeNotSupported:
-      return "transport size not supported";
+      return "type_not_supported";
     case TransportStatus::kDataTypeMismatch:
-      return "data type inconsistent";
+      return "data_type_mismatch";
     case TransportStatus::kHardwareFault:
-      return "hardware fault";
+      return "hardware_fault";
     case TransportStatus::kItemError:
-      return "item error";
+      return "item_error";
     case TransportStatus::kInvalidArgument:
-      return "invalid argument";
+      return "invalid_argument";
     case TransportStatus::kBadBlock:
-      return "bad data block";
+      return "bad_block";
     case TransportStatus::kIncomplete:
       return "incomplete";
+    case TransportStatus::kUnreachable:
+      return "unreachable";
+    case TransportStatus::kProtocolMismatch:
+      return "protocol_mismatch";
   }
   return "unknown";
 }
 
-constexpr std::string_view to_string(CodecStatus s) noexcept {
+/// snake_case name of a CodecStatus.
+[[nodiscard]] constexpr std::string_view to_string(CodecStatus s) noexcept {
   switch (s) {
     case CodecStatus::kOk:
       return "ok";
     case CodecStatus::kBadLayoutVersion:
-      return "bad layout version";
+      return "bad_layout_version";
     case CodecStatus::kNonFinite:
-      return "non-finite value";
+      return "non_finite";
     case CodecStatus::kOutOfRange:
-      return "value out of range";
+      return "out_of_range";
     case CodecStatus::kBadMode:
-      return "bad mode";
+      return "bad_mode";
     case CodecStatus::kBadLegMask:
-      return "bad leg mask";
+      return "bad_leg_mask";
   }
   return "unknown";
 }
