@@ -4,7 +4,11 @@
 
 #include "alloc_counter.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
 
 namespace {
 
@@ -72,6 +76,95 @@ TEST(PhaseClock, FloatPhaseStaysInUnitIntervalOverManyCycles) {
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_NEAR(static_cast<double>(clock.cycle()) + clock.phase(), 300.0 * 2.094 / kTwoPi, 0.02);
+}
+
+// 10 simulated hours at 1 kHz (3.6e7 advances of 1 ms) with a speed change
+// half-way, against wall time: tick k is at exactly k ms. The exact phase is
+// computed in long double from the Scalar values the clock was given
+// (ω, speed as Scalar, converted exactly), the exact time in integers. The
+// clock may be off by phase()'s one rounding to Scalar (≤ 2^-digits cycle)
+// and nothing more: checked every simulated second, so drift growth would
+// show long before the end.
+template <typename S>
+void run_ten_hours_at_1khz() {
+  constexpr std::int64_t kSteps = 36'000'000;  // 10 h
+  constexpr std::int64_t kSwitch = kSteps / 2;
+  const S omega = S(2.094), speed0 = S(1), speed1 = S(0.8);
+  const S dt = S(0.001);  // float: 1.0000000475 ms, which the clock rounds to 1 ms
+  rlc::GaitPhaseClock<S> clock(omega, speed0);
+  const long double two_pi = 2.0L * 3.141592653589793238462643383279502884L;
+  const long double rate0 = static_cast<long double>(speed0) * omega / two_pi;  // cycles/s
+  const long double rate1 = static_cast<long double>(speed1) * omega / two_pi;
+  const long double eps = std::numeric_limits<S>::epsilon();  // 2^(1-digits)
+  long double worst_phase = 0, worst_time = 0;
+  for (std::int64_t k = 1; k <= kSteps; ++k) {
+    if (k == kSwitch + 1) {
+      const S before = clock.phase();
+      ASSERT_EQ(clock.set_speed(speed1), rlc::ClockStatus::kOk);
+      ASSERT_EQ(clock.phase(), before);  // φ continuous across the change
+    }
+    if (clock.advance(dt) != rlc::ClockStatus::kOk) FAIL() << "advance refused at step " << k;
+    if (k % 1000 != 0) continue;
+    const long double t_s = static_cast<long double>(k) / 1000;  // wall time, exact
+    const long double cycles =
+        k <= kSwitch
+            ? t_s * rate0
+            : (kSwitch / 1000.0L) * rate0 + (static_cast<long double>(k - kSwitch) / 1000) * rate1;
+    const long double got = static_cast<long double>(clock.cycle()) + clock.phase();
+    worst_phase = std::max(worst_phase, std::fabs(got - cycles));
+    ASSERT_LT(clock.phase(), S(1));
+    ASSERT_EQ(clock.elapsed_ns(), k * 1'000'000);
+    // elapsed_s(): one rounding of t to Scalar, relative ε/2.
+    worst_time =
+        std::max(worst_time, std::fabs(static_cast<long double>(clock.elapsed_s()) - t_s) / t_s);
+  }
+  ::testing::Test::RecordProperty("worst_phase_error_cycles",
+                                  std::to_string(static_cast<double>(worst_phase)));
+  // phase() rounds down to 2^-digits = ε/2; the fixed-point sum adds < 1e-11.
+  EXPECT_LE(worst_phase, eps / 2 + 1e-11L) << "worst " << static_cast<double>(worst_phase);
+  EXPECT_LE(worst_time, eps / 2) << "worst relative " << static_cast<double>(worst_time);
+  // 10 h at 1× then 0.8×: 6 786 full cycles (2.094 rad/s ≈ 0.33327 Hz).
+  EXPECT_EQ(clock.cycle(),
+            static_cast<std::int64_t>(std::floor(18000.0L * rate0 + 18000.0L * rate1)));
+}
+
+TEST(PhaseClock, FloatTenHoursAt1kHzMatchesWallTime) {
+  run_ten_hours_at_1khz<float>();
+}
+TEST(PhaseClock, DoubleTenHoursAt1kHzMatchesWallTime) {
+  run_ten_hours_at_1khz<double>();
+}
+
+// Periods that are whole nanoseconds are kept exactly; the step is rounded to
+// the nearest ns, and a step below 0.5 ns is refused (clock unchanged).
+TEST(PhaseClock, TimeIsCountedInWholeNanoseconds) {
+  rlc::GaitPhaseClock<double> clock(2.094);
+  ASSERT_EQ(clock.advance(0.00025), rlc::ClockStatus::kOk);  // 4 kHz
+  EXPECT_EQ(clock.elapsed_ns(), 250'000);
+  ASSERT_EQ(clock.advance(1.4e-9), rlc::ClockStatus::kOk);  // rounds to 1 ns
+  EXPECT_EQ(clock.elapsed_ns(), 250'001);
+  const double phase = clock.phase();
+  EXPECT_EQ(clock.advance(0.4e-9), rlc::ClockStatus::kInvalidStep);
+  EXPECT_EQ(clock.elapsed_ns(), 250'001);
+  EXPECT_EQ(clock.phase(), phase);
+  rlc::GaitPhaseClock<float> f(2.094f);
+  for (int k = 0; k < 1000; ++k) ASSERT_EQ(f.advance(0.001f), rlc::ClockStatus::kOk);
+  EXPECT_EQ(f.elapsed_ns(), 1'000'000'000);  // 1000 × 0.001f is exactly 1 s
+  EXPECT_EQ(f.elapsed_s(), 1.0f);
+}
+
+TEST(PhaseClock, ResetPhaseAndStatusNames) {
+  rlc::GaitPhaseClock<float> clock(2.094f);
+  clock.reset(0.75f);
+  EXPECT_EQ(clock.phase(), 0.75f);
+  clock.reset(1.25f);  // wrapped
+  EXPECT_EQ(clock.phase(), 0.25f);
+  clock.reset(-0.25f);
+  EXPECT_EQ(clock.phase(), 0.75f);
+  EXPECT_EQ(clock.cycle(), 0);
+  EXPECT_EQ(rlc::to_string(rlc::ClockStatus::kOk), "ok");
+  EXPECT_EQ(rlc::to_string(rlc::ClockStatus::kInvalidStep), "invalid_step");
+  EXPECT_EQ(rlc::to_string(rlc::ClockStatus::kInvalidSpeed), "invalid_speed");
 }
 
 }  // namespace
