@@ -77,9 +77,24 @@ TYPED_TEST(ImpedanceTyped, ZeroScheduleIsThePureIntegrator) {
 // Paper schedule h = 1/(1+t)², H(t) = ∫₀ᵗ h = t/(1+t). For constant a the linear
 // ODE has L(t) = e^{−ψH(t)} (L0 + ψ a ∫₀ᵗ e^{ψH(s)} ds); the integral by
 // composite Simpson (independent of the law's step scheme).
+//
+// The law takes h at the middle of each period, h(t + dt/2). Taking it at the
+// start or the end instead shifts ∫h by ≈ dt/2·(h(0) − h(T)): an error first
+// order in dt, 7e-5 (relative) at dt = 1 ms over 10 s and 1.3e-3 at
+// dt = 10 ms over 2 s. Both instances must see it:
+//  - double: dt = 1 ms, T = 10 s; the midpoint scheme is second order
+//    (9e-9 here), rounding negligible: tol 1e-7.
+//  - float: its rounding grows with the number of steps N = T/dt, the
+//    wrong-time error with dt, so fewer, longer steps separate them: dt = 10 ms,
+//    T = 2 s, N = 200. Each step L + (e^{−x} − 1)L + drive·Φ rounds ~4 times,
+//    each ≤ ε/2 of |L|, ε = 2^-23 = 1.19e-7: even if every rounding pushes the
+//    same way, N·4·ε/2 = 4.8e-5; the scheme's own O(dt²) error at 10 ms is
+//    2e-6 (what the double computes at that step). tol 1e-4 covers both with
+//    2× to spare and is 13× below the 1.3e-3 of h taken at t or t + dt.
 TYPED_TEST(ImpedanceTyped, PaperScheduleMatchesTheExactLinearOdeSolution) {
   using S = TypeParam;
-  const double psi = 0.5, es = 1.3, dt = 1e-3, t_end = 10;
+  constexpr bool is_float = std::is_same_v<S, float>;
+  const double psi = 0.5, es = 1.3, dt = is_float ? 1e-2 : 1e-3, t_end = is_float ? 2 : 10;
   const double phi[4] = {1, 0.4, 2.5, 0.8}, l0[4] = {0.5, 0, 0.2, 3};
   rlc::ImpedanceBoundConfig<S> cfg;
   cfg.psi = S(psi);
@@ -98,8 +113,7 @@ TYPED_TEST(ImpedanceTyped, PaperScheduleMatchesTheExactLinearOdeSolution) {
     integral += w * std::exp(psi * H(i * step));
   }
   integral *= step / 3;
-  // float: 10^4 steps of rounding in the accumulated L̂ (~1e4·ε ≈ 1e-3).
-  const double tol = std::is_same_v<S, float> ? 1e-3 : 1e-7;
+  const double tol = is_float ? 1e-4 : 1e-7;  // see above
   for (int c = 0; c < 4; ++c) {
     const double exact = std::exp(-psi * H(t_end)) * (l0[c] + psi * es * phi[c] * integral);
     EXPECT_NEAR(double(law.estimate()[c]), exact, tol * (1 + exact)) << "component " << c;

@@ -150,6 +150,175 @@ TYPED_TEST(SupervisorTyped, VelocityLimit) {
   EXPECT_EQ(s.fault().index, 1);
 }
 
+// Every per-joint (per-rope) limit against the RIGHT joint's value: with
+// different limits per joint, a value between them passes on the joint with
+// the looser limit and latches on the tighter one, naming that joint. Both
+// orders (hip tighter, knee tighter), so comparing every joint with one
+// joint's limit (e.g. max_velocity_rad_s[0]) fails here.
+enum class JointLimitKind {
+  kVelocity,
+  kTrackingError,
+  kTorque,
+  kUpperPosition,
+  kLowerPosition,
+  kPositionMargin,
+  kSensorJump
+};
+
+template <typename S>
+struct JointLimitCase {
+  rlc::SupervisorConfig<S, 2, 6> config;
+  rlc::FaultReason reason;
+  S tight_limit;  ///< the limit the latch must report
+};
+
+// Config with joint `tight` strictly tighter than the other for `kind`, and
+// applies the in-between value to joint `j` of the sample / torque.
+template <typename S>
+JointLimitCase<S> joint_limit_case(JointLimitKind kind, int tight) {
+  auto c = rlc::presets::leg_supervisor<S>();
+  c.position_limits.lower_rad.setConstant(deg<S>(-30));
+  c.position_limits.upper_rad.setConstant(deg<S>(120));
+  const int loose = 1 - tight;
+  switch (kind) {
+    case JointLimitKind::kVelocity:
+      c.max_velocity_rad_s[tight] = S(3);
+      c.max_velocity_rad_s[loose] = S(5);
+      return {c, rlc::FaultReason::kVelocityLimit, S(3)};
+    case JointLimitKind::kTrackingError:
+      c.max_tracking_error_rad[tight] = deg<S>(10);
+      c.max_tracking_error_rad[loose] = deg<S>(20);
+      return {c, rlc::FaultReason::kTrackingError, deg<S>(10)};
+    case JointLimitKind::kTorque:
+      c.max_torque_nm[tight] = S(30);
+      c.max_torque_nm[loose] = S(50);
+      return {c, rlc::FaultReason::kTorqueLimit, S(30)};
+    case JointLimitKind::kUpperPosition:
+      c.position_margin_rad.setZero();
+      c.position_limits.upper_rad[tight] = deg<S>(60);
+      c.position_limits.upper_rad[loose] = deg<S>(100);
+      return {c, rlc::FaultReason::kPositionLimit, deg<S>(60)};
+    case JointLimitKind::kLowerPosition:
+      c.position_margin_rad.setZero();
+      c.position_limits.lower_rad[tight] = deg<S>(-10);
+      c.position_limits.lower_rad[loose] = deg<S>(-40);
+      return {c, rlc::FaultReason::kPositionLimit, deg<S>(-10)};
+    case JointLimitKind::kPositionMargin:
+      c.position_limits.upper_rad.setConstant(deg<S>(90));
+      c.position_margin_rad[tight] = deg<S>(2);
+      c.position_margin_rad[loose] = deg<S>(8);
+      return {c, rlc::FaultReason::kPositionLimit, deg<S>(92)};
+    case JointLimitKind::kSensorJump:
+      // Allowed jump in one 1 ms period: v_max·0.001 + 3°, i.e. 0.0539 rad
+      // (v_max 1.5) on the tight joint and 0.1524 rad (v_max 100) on the other.
+      c.max_velocity_rad_s[tight] = S(1.5);
+      c.max_velocity_rad_s[loose] = S(100);
+      c.max_tracking_error_rad.setConstant(S(10));
+      return {c, rlc::FaultReason::kSensorJump, S(1.5) * S(0.001) + c.max_position_jump_rad};
+  }
+  return {c, rlc::FaultReason::kNone, S(0)};
+}
+
+// The verdict for the in-between value of `kind` on joint `j`.
+template <typename S>
+rlc::SafetyVerdict apply_between(Sup<S>& s, JointLimitKind kind, int j) {
+  using V = typename Sup<S>::Vector;
+  if (kind == JointLimitKind::kTorque) {
+    V tau(S(1), S(-1));
+    tau[j] = S(-40);  // between 30 and 50 N·m
+    return s.check_torque(tau);
+  }
+  if (kind == JointLimitKind::kSensorJump) run_good(s, 1);  // a previous sample
+  auto f = sample<S>(s.next_sequence() - 1);
+  switch (kind) {
+    case JointLimitKind::kVelocity:
+      f.velocity_rad_s[j] = S(-4);  // between 3 and 5 rad/s
+      break;
+    case JointLimitKind::kTrackingError:
+      f.desired_position_rad[j] = f.position_rad[j] + deg<S>(15);  // between 10° and 20°
+      break;
+    case JointLimitKind::kUpperPosition:
+      f.position_rad[j] = deg<S>(80);  // between 60° and 100°
+      f.desired_position_rad = f.position_rad;
+      break;
+    case JointLimitKind::kLowerPosition:
+      f.position_rad[j] = deg<S>(-25);  // between −40° and −10°
+      f.desired_position_rad = f.position_rad;
+      break;
+    case JointLimitKind::kPositionMargin:
+      f.position_rad[j] = deg<S>(95);  // between 90° + 2° and 90° + 8°
+      f.desired_position_rad = f.position_rad;
+      break;
+    case JointLimitKind::kSensorJump:
+      f.position_rad[j] += S(0.1);  // between 0.0539 and 0.1524 rad
+      f.desired_position_rad = f.position_rad;
+      break;
+    case JointLimitKind::kTorque:
+      break;
+  }
+  return s.check_feedback(f);
+}
+
+TYPED_TEST(SupervisorTyped, EveryPerJointLimitUsesItsOwnJointsLimit) {
+  using S = TypeParam;
+  for (const auto kind :
+       {JointLimitKind::kVelocity, JointLimitKind::kTrackingError, JointLimitKind::kTorque,
+        JointLimitKind::kUpperPosition, JointLimitKind::kLowerPosition,
+        JointLimitKind::kPositionMargin, JointLimitKind::kSensorJump}) {
+    for (int tight = 0; tight < 2; ++tight) {
+      const auto cs = joint_limit_case<S>(kind, tight);
+      const int loose = 1 - tight;
+      {  // legal for the looser joint
+        Sup<S> s(cs.config);
+        EXPECT_EQ(apply_between(s, kind, loose), rlc::SafetyVerdict::kProceed)
+            << "kind " << int(kind) << ", tight joint " << tight;
+        EXPECT_FALSE(s.faulted()) << s.fault().message();
+      }
+      {  // the mirror case: the same value on the tighter joint latches, naming it
+        Sup<S> s(cs.config);
+        EXPECT_EQ(apply_between(s, kind, tight), rlc::SafetyVerdict::kSafe)
+            << "kind " << int(kind) << ", tight joint " << tight;
+        EXPECT_EQ(s.fault().reason, cs.reason) << s.fault().message();
+        EXPECT_EQ(s.fault().index, tight) << s.fault().message();
+        EXPECT_NEAR(double(s.fault().limit), double(cs.tight_limit), 1e-5) << s.fault().message();
+        EXPECT_EQ(s.check_feedback(sample<S>(s.next_sequence() - 1)), rlc::SafetyVerdict::kSafe);
+      }
+    }
+  }
+}
+
+// The same for the per-rope tension limits: a tension between two ropes'
+// upper (lower) limits passes on the looser rope and latches on the tighter.
+TYPED_TEST(SupervisorTyped, EveryPerRopeTensionLimitUsesItsOwnRopesLimit) {
+  using S = TypeParam;
+  using T = typename Sup<S>::Tensions;
+  for (int tight = 0; tight < 6; ++tight) {
+    const int loose = (tight + 3) % 6;
+    for (const bool upper : {true, false}) {
+      auto c = rlc::presets::leg_supervisor<S>();
+      if (upper) {
+        c.tension.max_n[tight] = S(200);  // others 400 N
+      } else {
+        c.tension.min_n[tight] = S(50);  // others 10 N
+      }
+      const S between = upper ? S(300) : S(30);
+      T t = T::Constant(S(100));
+      t[loose] = between;
+      Sup<S> ok(c);
+      EXPECT_EQ(ok.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kProceed)
+          << "rope " << loose << " " << ok.fault().message();
+      t = T::Constant(S(100));
+      t[tight] = between;
+      Sup<S> bad(c);
+      EXPECT_EQ(bad.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kSafe)
+          << "rope " << tight;
+      EXPECT_EQ(bad.fault().reason, rlc::FaultReason::kTensionLimit);
+      EXPECT_EQ(bad.fault().index, tight);
+      EXPECT_EQ(bad.fault().limit, upper ? S(200) : S(50));
+    }
+  }
+}
+
 TYPED_TEST(SupervisorTyped, ThirtyDegreeSpikeIsASensorJump) {
   using S = TypeParam;
   for (int j = 0; j < 2; ++j)
