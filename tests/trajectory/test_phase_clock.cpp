@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -118,8 +119,9 @@ void run_ten_hours_at_1khz() {
     worst_time =
         std::max(worst_time, std::fabs(static_cast<long double>(clock.elapsed_s()) - t_s) / t_s);
   }
-  ::testing::Test::RecordProperty("worst_phase_error_cycles",
-                                  std::to_string(static_cast<double>(worst_phase)));
+  char worst[32];
+  std::snprintf(worst, sizeof worst, "%.3e", static_cast<double>(worst_phase));
+  ::testing::Test::RecordProperty("worst_phase_error_cycles", worst);
   // phase() rounds down to 2^-digits = ε/2; the fixed-point sum adds < 1e-11.
   EXPECT_LE(worst_phase, eps / 2 + 1e-11L) << "worst " << static_cast<double>(worst_phase);
   EXPECT_LE(worst_time, eps / 2) << "worst relative " << static_cast<double>(worst_time);
