@@ -8,16 +8,21 @@ if(NOT TARGET tomlplusplus::tomlplusplus)
   target_include_directories(tomlplusplus::tomlplusplus INTERFACE ${RLC_TOMLPLUSPLUS_INCLUDE_DIR})
 endif()
 
+# The command line of every example (examples/common/cli.hpp): CLI11, header-only
+# (Debian libcli11-dev).
+find_package(CLI11 2 CONFIG REQUIRED)
+
 # rlc_add_example(<name> SOURCES a.cpp ... [LIBS lib ...])
 function(rlc_add_example name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE rlc::rlc rlc_project_options ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE rlc::rlc rlc_project_options CLI11::CLI11 ${ARG_LIBS})
   # Examples are simulations people run: optimised even in a Debug tree.
   target_compile_options(${name} PRIVATE $<$<CONFIG:Debug>:-O2>)
 endfunction()
 
-rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp)
+rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp
+                LIBS tomlplusplus::tomlplusplus)
 rlc_add_example(paper_reproduction SOURCES paper_reproduction.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 rlc_add_example(patient_sweep SOURCES patient_sweep.cpp
@@ -39,5 +44,6 @@ if(TARGET mujoco::mujoco)
     endif()
   endforeach()
   set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
-  rlc_add_example(mujoco_plant SOURCES mujoco_plant.cpp LIBS mujoco::mujoco)
+  rlc_add_example(mujoco_plant SOURCES mujoco_plant.cpp
+                  LIBS mujoco::mujoco tomlplusplus::tomlplusplus)
 endif()

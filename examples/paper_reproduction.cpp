@@ -11,40 +11,61 @@
 #include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
+#include "common/main.hpp"
+#include "common/output.hpp"
 #include "common/report.hpp"
 #include "common/scenario_flags.hpp"
 
 #include <filesystem>
-#include <fstream>
+#include <ostream>
 
 using namespace rlc;
 using rlc::examples::json;
 
-int main(int argc, char** argv) try {
-  const examples::Flags flags(
-      argc, argv,
-      {{"--scenario", "scenario file (TOML, e.g. examples/scenarios/default.toml)"},
-       {"--cycles", "gait cycles to simulate (default: the scenario's, built-in 20)"},
-       {"--out", "output folder (default: the scenario's, built-in out)"},
-       {"--preset", "default | paper (Table 2 exactly): replaces the scenario's RLC gains"},
-       {"--height-m", "patient height, 1.0-2.5 m (built-in 1.75)"},
-       {"--mass-kg", "patient mass, 20-200 kg (built-in 70)"}});
-  if (flags.help()) {
-    flags.print_usage("paper_reproduction", "RLC vs PD on the simulated leg (paper Sec. 5)");
-    return 0;
-  }
+namespace {
+
+// What the trace needs of a PD period: written during the PD run, read back
+// during the RLC run, so trace.csv is streamed and memory does not grow with
+// --cycles.
+struct PdRow {
+  double time_s, desired[4], state[6];
+};
+
+int run(int argc, char** argv) {
+  examples::Cli cli("paper_reproduction", "RLC vs PD on the simulated leg (paper Sec. 5)");
+  auto& app = cli.app();
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/true);
+  int cycles_flag = 0;
+  std::string out_flag;
+  double height_flag = 0, mass_flag = 0;
+  const auto* cycles_opt =
+      app.add_option("--cycles", cycles_flag,
+                     "gait cycles to simulate (default: the scenario's, built-in 20); memory "
+                     "does not grow with it: trace.csv is streamed (~0.5 MB per cycle on disk)")
+          ->check(examples::in_range(1, 100000));
+  const auto* out_opt =
+      app.add_option("--out", out_flag, "output folder (default: the scenario's, built-in out)");
+  const auto* height_opt =
+      app.add_option("--height-m", height_flag, "patient height, m (built-in 1.75)")
+          ->check(examples::in_range(1.0, 2.5));
+  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (built-in 70)")
+                             ->check(examples::in_range(20.0, 200.0));
+  if (const auto code = cli.parse(argc, argv)) return *code;
+
   // The scenario, then the flags on top of it.
-  examples::ScenarioChoice choice = examples::scenario_from_flags(flags);
+  examples::ScenarioChoice choice = scenario_options.load();
   Scenario& scenario = choice.scenario;
   const std::string& scenario_source = choice.source;
   const std::string& preset = choice.preset;
-  scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
-  scenario.simulation.output_dir = flags.text("--out", scenario.simulation.output_dir);
-  scenario.patient.height_m = flags.number("--height-m", scenario.patient.height_m, 1.0, 2.5);
-  scenario.patient.mass_kg = flags.number("--mass-kg", scenario.patient.mass_kg, 20.0, 200.0);
-  scenario.validate();
+  examples::override_from(cycles_opt, cycles_flag, scenario.simulation.cycles);
+  examples::override_from(out_opt, out_flag, scenario.simulation.output_dir);
+  examples::override_from(height_opt, height_flag, scenario.patient.height_m);
+  examples::override_from(mass_opt, mass_flag, scenario.patient.mass_kg);
+  if (scenario_options.validate_only()) return examples::print_resolved(scenario);
   const int cycles = scenario.simulation.cycles;
   const std::string out_dir = scenario.simulation.output_dir;
+  examples::prepare_output_dir(out_dir);  // before the simulation, not after it
+  scenario.validate();
 
   // The plant, the gait and the disturbance (default: DESIGN.md §5).
   const auto leg_params = scenario.leg_parameters();
@@ -60,20 +81,48 @@ int main(int argc, char** argv) try {
   PdController<double, 2, Gait> pd(gait, pd_gains);
 
   const auto settings = scenario.simulation_settings();
-  const auto periods =
-      static_cast<std::size_t>(cycles * gait.period_s() / settings.dt_s / settings.speed_factor) +
-      2;
   // Sensor noise (off unless the scenario sets a σ): the same sequence for both runs.
   auto pd_noise = scenario.measurement_noise(), rlc_noise = scenario.measurement_noise();
   const bool noisy = pd_noise.enabled();
-  examples::TraceRecorder pd_trace(periods), rlc_trace(periods);
+  examples::AtomicFile trace_file(std::filesystem::path(out_dir) / "trace.csv");
+  std::ostream& trace = trace_file.stream();
+  trace.precision(10);
+  trace << "time_s,hip_des_rad,knee_des_rad,hip_des_vel_rad_s,knee_des_vel_rad_s,"
+           "pd_hip_rad,pd_knee_rad,pd_hip_vel_rad_s,pd_knee_vel_rad_s,pd_hip_nm,pd_knee_nm,"
+           "rlc_hip_rad,rlc_knee_rad,rlc_hip_vel_rad_s,rlc_knee_vel_rad_s,rlc_hip_nm,rlc_knee_nm\n";
+  examples::ScratchFile pd_rows(out_dir);
+  examples::RunWatch pd_watch, rlc_watch;
   const auto pd_result =
-      simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr, pd_trace);
+      simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr,
+               [&](const SimulationSample<double>& p) {
+                 pd_watch(p);
+                 pd_rows.write(PdRow{p.time_s,
+                                     {p.desired_position_rad[0], p.desired_position_rad[1],
+                                      p.desired_velocity_rad_s[0], p.desired_velocity_rad_s[1]},
+                                     {p.position_rad[0], p.position_rad[1], p.velocity_rad_s[0],
+                                      p.velocity_rad_s[1], p.torque_nm[0], p.torque_nm[1]}});
+               });
+  pd_rows.rewind();
   const auto rlc_result =
-      simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr, rlc_trace);
+      simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr,
+               [&](const SimulationSample<double>& r) {
+                 rlc_watch(r);
+                 PdRow p{};
+                 if (!pd_rows.read(p)) return;  // as many rows as the shorter run
+                 trace << p.time_s;
+                 for (double v : p.desired) trace << ',' << v;
+                 for (double v : p.state) trace << ',' << v;
+                 trace << ',' << r.position_rad[0] << ',' << r.position_rad[1] << ','
+                       << r.velocity_rad_s[0] << ',' << r.velocity_rad_s[1] << ',' << r.torque_nm[0]
+                       << ',' << r.torque_nm[1] << '\n';
+               });
+  const bool pd_bad =
+      examples::report_run_problems("paper_reproduction", "PD", pd_result, pd_watch);
+  const bool rlc_bad =
+      examples::report_run_problems("paper_reproduction", "RLC", rlc_result, rlc_watch);
+  if (pd_bad || rlc_bad) return 1;
   examples::print_cycle_table(pd_result, rlc_result);
 
-  std::filesystem::create_directories(out_dir);
   const std::string scenario_toml = to_toml(scenario);
   json disturbance_json = {{"type", disturbance.type() == DisturbanceType::kStep ? "periodic_step"
                                     : disturbance.type() == DisturbanceType::kSmooth ? "smooth"
@@ -104,27 +153,13 @@ int main(int argc, char** argv) try {
         {"pd", examples::to_json(pd_gains)},
         {"simulation", {{"dt_s", settings.dt_s}, {"cycles", cycles}, {"integrator", "rk4"}}}}},
       {"scenario", {{"source", scenario_source}, {"toml", scenario_toml}}}};
-  std::ofstream(out_dir + "/summary.json") << summary.dump(2) << '\n';
-  std::ofstream(out_dir + "/scenario.toml") << scenario_toml;
+  examples::AtomicFile summary_file(std::filesystem::path(out_dir) / "summary.json");
+  summary_file.stream() << summary.dump(2) << '\n';
+  examples::AtomicFile scenario_file(std::filesystem::path(out_dir) / "scenario.toml");
+  scenario_file.stream() << scenario_toml;
 
-  std::ofstream trace(out_dir + "/trace.csv");
-  trace.precision(10);
-  trace << "time_s,hip_des_rad,knee_des_rad,hip_des_vel_rad_s,knee_des_vel_rad_s,"
-           "pd_hip_rad,pd_knee_rad,pd_hip_vel_rad_s,pd_knee_vel_rad_s,pd_hip_nm,pd_knee_nm,"
-           "rlc_hip_rad,rlc_knee_rad,rlc_hip_vel_rad_s,rlc_knee_vel_rad_s,rlc_hip_nm,rlc_knee_nm\n";
-  const std::size_t rows = std::min(pd_trace.samples.size(), rlc_trace.samples.size());
-  for (std::size_t k = 0; k < rows; ++k) {
-    const auto& p = pd_trace.samples[k];
-    const auto& r = rlc_trace.samples[k];
-    trace << p.time_s << ',' << p.desired_position_rad[0] << ',' << p.desired_position_rad[1] << ','
-          << p.desired_velocity_rad_s[0] << ',' << p.desired_velocity_rad_s[1];
-    for (const auto* s : {&p, &r})
-      trace << ',' << s->position_rad[0] << ',' << s->position_rad[1] << ',' << s->velocity_rad_s[0]
-            << ',' << s->velocity_rad_s[1] << ',' << s->torque_nm[0] << ',' << s->torque_nm[1];
-    trace << '\n';
-  }
-
-  std::ofstream table(out_dir + "/cycles.csv");
+  examples::AtomicFile table_file(std::filesystem::path(out_dir) / "cycles.csv");
+  std::ostream& table = table_file.stream();
   table << "cycle,pd_hip_rms_deg,pd_knee_rms_deg,rlc_hip_rms_deg,rlc_knee_rms_deg\n";
   for (int c = 0; c < cycles; ++c) {
     const auto& p = pd_result.cycles[static_cast<std::size_t>(c)].pos_rms_rad;
@@ -132,12 +167,13 @@ int main(int argc, char** argv) try {
     table << c + 1 << ',' << rad_to_deg(p[0]) << ',' << rad_to_deg(p[1]) << ',' << rad_to_deg(r[0])
           << ',' << rad_to_deg(r[1]) << '\n';
   }
+  examples::publish_all({&summary_file, &scenario_file, &trace_file, &table_file});
   std::printf("wrote %s/summary.json, trace.csv, cycles.csv, scenario.toml\n", out_dir.c_str());
-  return (pd_result.diverged || rlc_result.diverged) ? 1 : 0;
-} catch (const rlc::examples::UsageError& e) {
-  std::fprintf(stderr, "paper_reproduction: %s (see --help)\n", e.message.c_str());
-  return 2;
-} catch (const rlc::ConfigError& e) {
-  std::fprintf(stderr, "paper_reproduction: %s\n", e.what());
-  return 2;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return examples::guarded_main("paper_reproduction", [&] { return run(argc, argv); });
 }

@@ -6,28 +6,44 @@
 #include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
+#include "common/main.hpp"
 #include "common/report.hpp"
 #include "common/scenario_flags.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <string>
+
 using namespace rlc;
 
-int main(int argc, char** argv) try {
-  const examples::Flags flags(
-      argc, argv,
-      {{"--scenario", "scenario file (TOML); its patient height and mass are swept over"},
-       {"--cycles", "gait cycles per patient (default: the scenario's, built-in 20)"},
-       {"--preset", "default | paper: replaces the scenario's RLC gains"},
-       {"--json", "(switch) print one JSON object instead of the table"}});
-  if (flags.help()) {
-    flags.print_usage("patient_sweep", "RLC vs PD over the robot's patient range");
-    return 0;
-  }
-  examples::ScenarioChoice choice = examples::scenario_from_flags(flags);
+namespace {
+
+// RLC/PD; "-" where PD tracked exactly (0/0 would print nan).
+std::string ratio_text(double ratio) {
+  if (!std::isfinite(ratio)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", ratio);
+  return buf;
+}
+
+int run(int argc, char** argv) {
+  examples::Cli cli("patient_sweep", "RLC vs PD over the robot's patient range");
+  auto& app = cli.app();
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/true);
+  int cycles_flag = 0;
+  bool as_json = false;
+  const auto* cycles_opt =
+      app.add_option("--cycles", cycles_flag,
+                     "gait cycles per patient (default: the scenario's, built-in 20)")
+          ->check(examples::in_range(1, 100000));
+  app.add_flag("--json", as_json, "print one JSON object instead of the table");
+  if (const auto code = cli.parse(argc, argv)) return *code;
+  examples::ScenarioChoice choice = scenario_options.load();
   Scenario& scenario = choice.scenario;
   const std::string& preset = choice.preset;
-  scenario.simulation.cycles = flags.integer("--cycles", scenario.simulation.cycles, 1, 100000);
+  examples::override_from(cycles_opt, cycles_flag, scenario.simulation.cycles);
+  if (scenario_options.validate_only()) return examples::print_resolved(scenario);
   scenario.validate();
-  const bool as_json = flags.has("--json");
   const int cycles = scenario.simulation.cycles;
 
   const auto gait = scenario.joint_trajectory();
@@ -51,21 +67,28 @@ int main(int argc, char** argv) try {
       PdController<double, 2, Gait> pd(gait, pd_gains);
       auto pd_noise = scenario.measurement_noise(), rlc_noise = scenario.measurement_noise();
       const bool noisy = pd_noise.enabled();
-      const auto p = simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr)
-                         .cycles.back()
-                         .pos_rms_rad;
-      const auto r = simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr)
-                         .cycles.back()
-                         .pos_rms_rad;
+      examples::RunWatch pd_watch, rlc_watch;
+      const auto pd_run =
+          simulate(leg, pd, gait, disturbance, settings, noisy ? &pd_noise : nullptr, pd_watch);
+      const auto rlc_run =
+          simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr, rlc_watch);
+      // A diverged or faulted run has no meaningful RMS: say where and stop.
+      const bool pd_bad = examples::report_run_problems("patient_sweep", "PD", pd_run, pd_watch);
+      if (examples::report_run_problems("patient_sweep", "RLC", rlc_run, rlc_watch) || pd_bad) {
+        std::fprintf(stderr, "patient_sweep: (patient %.2f m, %.1f kg)\n", height_m, mass_kg);
+        return 1;
+      }
+      const auto p = pd_run.cycles.back().pos_rms_rad;
+      const auto r = rlc_run.cycles.back().pos_rms_rad;
       const Eigen::Vector2d ratio = r.cwiseQuotient(p);
       patients.push_back({{"height_m", height_m},
                           {"mass_kg", mass_kg},
                           {"pd_pos_rms_rad", examples::to_json_array(p)},
                           {"rlc_pos_rms_rad", examples::to_json_array(r)}});
       if (!as_json)
-        std::printf("%8.2f %8.1f | %10.4f %10.4f | %10.5f %10.5f | %.4f %.4f\n", height_m, mass_kg,
+        std::printf("%8.2f %8.1f | %10.4f %10.4f | %10.5f %10.5f | %s %s\n", height_m, mass_kg,
                     rad_to_deg(p[0]), rad_to_deg(p[1]), rad_to_deg(r[0]), rad_to_deg(r[1]),
-                    ratio[0], ratio[1]);
+                    ratio_text(ratio[0]).c_str(), ratio_text(ratio[1]).c_str());
     }
   }
   if (as_json)
@@ -77,10 +100,10 @@ int main(int argc, char** argv) try {
                             .dump(2)
                             .c_str());
   return 0;
-} catch (const rlc::examples::UsageError& e) {
-  std::fprintf(stderr, "patient_sweep: %s (see --help)\n", e.message.c_str());
-  return 2;
-} catch (const rlc::ConfigError& e) {
-  std::fprintf(stderr, "patient_sweep: %s\n", e.what());
-  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return examples::guarded_main("patient_sweep", [&] { return run(argc, argv); });
 }

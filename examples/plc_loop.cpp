@@ -4,8 +4,9 @@
 // bytes) in simulated time, as fast as possible — timings are step() compute
 // times. With --plc HOST: a real S7 PLC in real time (sleep_until pacing).
 // Prints per-cycle tracking (RMS of measured θ − θ_e) and loop statistics.
-// Exit code 0; 1 when some period needed the safe output (or the connect
-// failed); 2 for bad flags. Patient, gait, controller (controller.type: rlc or
+// Exit code 0; 1 when some period needed the safe output (one line on stderr
+// with the time, cycle and status of the first) or the connect failed; 2 for
+// bad flags or a refused scenario. Patient, gait, controller (controller.type: rlc or
 // pd), disturbance, ropes, tension bounds, transport and dt come from one
 // scenario (--scenario FILE, or the built-in default); the flags override it
 // (a scenario with transport.kind = "plc" runs the real PLC without --plc).
@@ -16,7 +17,9 @@
 #include <rlc/transport/simulated_plc.hpp>
 
 #include "common/cli.hpp"
+#include "common/main.hpp"
 #include "common/report.hpp"
+#include "common/scenario_flags.hpp"
 
 #include <thread>
 
@@ -35,6 +38,9 @@ struct RunResult {
   std::vector<Eigen::Vector2d> cycle_rms;
   double tension_min = 1e300, tension_max = -1e300;
   std::uint64_t periods = 0, not_ok = 0, safe = 0, misses = 0;
+  double first_safe_time_s = 0;  ///< of the first period that needed the safe output
+  std::int64_t first_safe_cycle = 0;
+  LoopStatus first_safe_status = LoopStatus::kOk;
   SampleStatistics step_us, compute_us, round_trip_us, period_us, jitter_us;
   explicit RunResult(std::size_t n)
       : step_us(n), compute_us(n), round_trip_us(n), period_us(n), jitter_us(n) {}
@@ -73,6 +79,11 @@ void run(Loop& loop, const Gait& gait, int cycles, bool realtime, RunResult& out
     }
     ++out.periods;
     out.not_ok += r.status != LoopStatus::kOk;
+    if (r.safe_output && out.safe == 0) {
+      out.first_safe_time_s = static_cast<double>(out.periods - 1) * dt;
+      out.first_safe_cycle = r.cycle;
+      out.first_safe_status = r.status;
+    }
     out.safe += r.safe_output;
     out.tension_min = std::min(out.tension_min, r.tension_n.minCoeff());
     out.tension_max = std::max(out.tension_max, r.tension_n.maxCoeff());
@@ -93,38 +104,49 @@ void run(Loop& loop, const Gait& gait, int cycles, bool realtime, RunResult& out
 
 }  // namespace
 
-int main(int argc, char** argv) try {
-  const examples::Flags flags(
-      argc, argv,
-      {{"--scenario", "scenario file (TOML); the flags override it"},
-       {"--cycles", "gait cycles (default 20)"},
-       {"--json", "(switch) print one JSON object instead of the text report"},
-       {"--plc", "HOST: run against a real S7 PLC in real time (default: SimulatedPlc)"},
-       {"--port", "ISO-on-TCP port (default 102)"},
-       {"--rack", "PLC rack (default 0)"},
-       {"--slot", "PLC slot (default 1: S7-1200/1500)"},
-       {"--db-command", "command DB number (default 100)"},
-       {"--db-feedback", "feedback DB number (default 101)"}});
-  if (flags.help()) {
-    flags.print_usage("plc_loop", "RLC + tension solver through the S7 data blocks");
-    return 0;
-  }
-  Scenario sc = flags.has("--scenario") ? load_scenario(flags.text("--scenario", ""))
-                                        : Scenario::builtin_default();
-  sc.simulation.cycles = flags.integer("--cycles", sc.simulation.cycles, 1, 100000);
-  const bool as_json = flags.has("--json");
+int run_main(int argc, char** argv) {
+  examples::Cli cli("plc_loop", "RLC + tension solver through the S7 data blocks");
+  auto& app = cli.app();
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  std::string host;
+  int cycles_flag = 0, rack = 0, slot = 0;
+  int port = 0, db_command = 0, db_feedback = 0;
+  bool as_json = false;
+  const auto* cycles_opt =
+      app.add_option("--cycles", cycles_flag,
+                     "gait cycles (default: the scenario's, built-in 20); memory does not grow "
+                     "with it (medians over the first 10^6 periods)")
+          ->check(examples::in_range(1, 100000));
+  app.add_flag("--json", as_json, "print one JSON object instead of the text report");
+  const auto* plc_opt = app.add_option(
+      "--plc", host, "HOST: run against a real S7 PLC in real time (default: SimulatedPlc)");
+  const auto* port_opt = app.add_option("--port", port, "ISO-on-TCP port (default 102)")
+                             ->check(examples::in_range(1, 65535));
+  const auto* rack_opt =
+      app.add_option("--rack", rack, "PLC rack (default 0)")->check(examples::in_range(0, 7));
+  const auto* slot_opt = app.add_option("--slot", slot, "PLC slot (default 1: S7-1200/1500)")
+                             ->check(examples::in_range(0, 31));
+  const auto* dbc_opt =
+      app.add_option("--db-command", db_command, "command DB number (default 100)")
+          ->check(examples::in_range(1, 65535));
+  const auto* dbf_opt =
+      app.add_option("--db-feedback", db_feedback, "feedback DB number (default 101)")
+          ->check(examples::in_range(1, 65535));
+  if (const auto code = cli.parse(argc, argv)) return *code;
+
+  Scenario sc = scenario_options.load().scenario;
+  examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
   auto& s7c = sc.transport.s7;
-  if (flags.has("--plc")) {
+  if (plc_opt->count() > 0) {
     sc.transport.kind = TransportKind::kPlc;
-    s7c.client.host = flags.text("--plc", "");
+    s7c.client.host = host;
   }
-  s7c.client.port = static_cast<std::uint16_t>(flags.integer("--port", s7c.client.port, 1, 65535));
-  s7c.client.rack = flags.integer("--rack", s7c.client.rack, 0, 7);
-  s7c.client.slot = flags.integer("--slot", s7c.client.slot, 0, 31);
-  s7c.command_db =
-      static_cast<std::uint16_t>(flags.integer("--db-command", s7c.command_db, 1, 65535));
-  s7c.feedback_db =
-      static_cast<std::uint16_t>(flags.integer("--db-feedback", s7c.feedback_db, 1, 65535));
+  examples::override_from(port_opt, port, s7c.client.port);
+  examples::override_from(rack_opt, rack, s7c.client.rack);
+  examples::override_from(slot_opt, slot, s7c.client.slot);
+  examples::override_from(dbc_opt, db_command, s7c.command_db);
+  examples::override_from(dbf_opt, db_feedback, s7c.feedback_db);
+  if (scenario_options.validate_only()) return examples::print_resolved(sc);
   sc.validate();
   const int cycles = sc.simulation.cycles;
   const bool real = sc.transport.kind == TransportKind::kPlc;
@@ -136,9 +158,10 @@ int main(int argc, char** argv) try {
   const auto geometry = sc.rope_geometry();
   const BoundedTensionSolver<double> solver(sc.tension_limits());  // default [10, 400] N
   const auto loop_config = sc.control_loop_config();  // dt, speed, [loop], tension bounds
-  RunResult result(static_cast<std::size_t>(cycles * gait.period_s() / sc.simulation.dt_s /
-                                            sc.trajectory.speed_factor) +
-                   16);
+  // The medians keep at most 10^6 samples each, so memory does not grow with --cycles.
+  const double periods =
+      cycles * gait.period_s() / sc.simulation.dt_s / sc.trajectory.speed_factor + 16;
+  RunResult result(static_cast<std::size_t>(std::min(periods, 1e6)));
   // Runs `controller` (RLC or PD) through the ropes against the PLC or the stub.
   const auto run_with = [&](auto& controller) -> bool {
     if (real) {
@@ -229,11 +252,18 @@ int main(int argc, char** argv) try {
       line("jitter |p - dt|", jit);
     }
   }
-  return result.safe == 0 ? 0 : 1;
-} catch (const rlc::examples::UsageError& e) {
-  std::fprintf(stderr, "plc_loop: %s (see --help)\n", e.message.c_str());
-  return 2;
-} catch (const rlc::ConfigError& e) {
-  std::fprintf(stderr, "plc_loop: %s\n", e.what());
-  return 2;
+  if (result.safe != 0) {
+    std::fprintf(stderr,
+                 "plc_loop: %llu periods needed the safe output, the first at t = %.4f s (gait "
+                 "cycle %lld): %s\n",
+                 static_cast<unsigned long long>(result.safe), result.first_safe_time_s,
+                 static_cast<long long>(result.first_safe_cycle + 1),
+                 std::string(to_string(result.first_safe_status)).c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  return examples::guarded_main("plc_loop", [&] { return run_main(argc, argv); });
 }

@@ -1,96 +1,86 @@
-// Tiny strict command-line parsing shared by the examples: every flag takes
-// one value, numbers must parse completely and lie in range, anything else is
-// a usage error (exit code 2).
+// The command-line convention of every example (CLI11, Debian libcli11-dev):
+// `--help` prints the options with their ranges on stdout and exits 0; a bad
+// flag or value prints one line on stderr and exits 2 (kUsageExit). Values are
+// typed ("--samples 5x" is refused) and range-checked (nan too).
 #pragma once
 
-#include <charconv>
+#include <CLI/CLI.hpp>
+
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <map>
+#include <optional>
+#include <sstream>
 #include <string>
-#include <string_view>
-#include <system_error>
 
 namespace rlc::examples {
 
-/// Thrown for a bad flag or value; main() prints it with the usage and exits 2.
+/// Exit code of a refused command line, scenario or output path.
+inline constexpr int kUsageExit = 2;
+
+/// Thrown for a bad flag combination found after parsing; main() exits 2.
 struct UsageError {
   std::string message;
 };
 
-class Flags {
+/// `[lo, hi]` check for a number; unlike CLI::Range it refuses nan.
+template <typename T>
+CLI::Validator in_range(T lo, T hi) {
+  std::ostringstream desc;
+  desc << "in [" << lo << ", " << hi << "]";
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        T v{};
+        if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number";
+        if (!(v >= lo && v <= hi)) {
+          std::ostringstream out;
+          out << text << " is outside [" << lo << ", " << hi << "]";
+          return out.str();
+        }
+        return {};
+      },
+      desc.str());
+}
+
+/// Sets `value` from `opt` when the flag was given.
+template <typename T, typename U>
+void override_from(const CLI::Option* opt, const U& flag_value, T& value) {
+  if (opt->count() > 0) value = static_cast<T>(flag_value);
+}
+
+/// The parser of one example. After parse(), `exit_code` is set when main()
+/// must return at once (help printed, or a usage error reported).
+class Cli {
  public:
-  /// `known`: flag name → one-line help; "--help" is always known.
-  Flags(int argc, char** argv, std::map<std::string, std::string> known)
-      : known_(std::move(known)) {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (arg == "--help" || arg == "-h") {
-        help_ = true;
-        continue;
-      }
-      const auto it = known_.find(arg);
-      if (it == known_.end()) throw UsageError{"unknown flag '" + arg + "'"};
-      if (it->second.rfind("(switch)", 0) == 0) {
-        values_[arg] = "1";
-        continue;
-      }
-      if (i + 1 >= argc) throw UsageError{"flag " + arg + " needs a value"};
-      values_[arg] = argv[++i];
+  Cli(std::string program, std::string description)
+      : program_(std::move(program)), app_(std::move(description), program_) {
+    app_.set_help_flag("-h,--help", "print this help and exit");
+  }
+
+  CLI::App& app() { return app_; }
+  const std::string& program() const { return program_; }
+
+  /// Parses; returns std::nullopt to go on, or the exit code to return.
+  std::optional<int> parse(int argc, char** argv) {
+    try {
+      app_.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      std::fputs(app_.help().c_str(), stdout);
+      return 0;
+    } catch (const CLI::ParseError& e) {
+      return usage_error(e.what());
     }
+    return std::nullopt;
   }
 
-  bool help() const { return help_; }
-  bool has(const std::string& flag) const { return values_.count(flag) != 0; }
-
-  void print_usage(const char* program, const char* what) const {
-    std::printf("%s — %s\n\nflags:\n", program, what);
-    for (const auto& [flag, text] : known_) std::printf("  %-14s %s\n", flag.c_str(), text.c_str());
-    std::printf("  %-14s %s\n", "--help", "this text");
-  }
-
-  std::string text(const std::string& flag, const std::string& fallback) const {
-    const auto it = values_.find(flag);
-    return it == values_.end() ? fallback : it->second;
-  }
-
-  double number(const std::string& flag, double fallback, double lo, double hi) const {
-    const auto it = values_.find(flag);
-    if (it == values_.end()) return fallback;
-    const std::string& s = it->second;
-    double v = 0;
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || end != s.data() + s.size())
-      throw UsageError{flag + " expects a number, got '" + s + "'"};
-    if (!(v >= lo && v <= hi))
-      throw UsageError{flag + " = " + s + " is outside [" + trim(lo) + ", " + trim(hi) + "]"};
-    return v;
-  }
-
-  int integer(const std::string& flag, int fallback, int lo, int hi) const {
-    const auto it = values_.find(flag);
-    if (it == values_.end()) return fallback;
-    const std::string& s = it->second;
-    int v = 0;
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || end != s.data() + s.size())
-      throw UsageError{flag + " expects a whole number, got '" + s + "'"};
-    if (v < lo || v > hi)
-      throw UsageError{flag + " = " + s + " is outside [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]"};
-    return v;
+  /// One line on stderr; the exit code of a usage error.
+  int usage_error(const std::string& message) const {
+    std::fprintf(stderr, "%s: %s (see --help)\n", program_.c_str(), message.c_str());
+    return kUsageExit;
   }
 
  private:
-  static std::string trim(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-  }
-
-  std::map<std::string, std::string> known_;
-  std::map<std::string, std::string> values_;
-  bool help_ = false;
+  std::string program_;
+  CLI::App app_;
 };
 
 }  // namespace rlc::examples

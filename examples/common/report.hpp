@@ -1,5 +1,6 @@
 // Output helpers shared by the examples: JSON of parameters and per-cycle
-// metrics (nlohmann/json), a trace recorder, a per-cycle table.
+// metrics (nlohmann/json), a one-cycle recorder, the run watch that reports a
+// diverged or faulted run, a per-cycle table.
 #pragma once
 
 #include <rlc/control/control.hpp>
@@ -8,7 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 namespace rlc::examples {
@@ -81,12 +84,60 @@ inline json to_json(const PdGains<double, 2>& g) {
           {"max_tracking_error_rad", g.max_tracking_error_rad}};
 }
 
-/// Observer that keeps every sample (memory reserved up front).
-struct TraceRecorder {
+/// Observer that keeps the samples of one gait cycle only (`cycle`, 0-based),
+/// so memory does not grow with the number of cycles simulated.
+struct CycleRecorder {
+  std::int64_t cycle;
   std::vector<SimulationSample<double>> samples;
-  explicit TraceRecorder(std::size_t expected) { samples.reserve(expected); }
-  void operator()(const SimulationSample<double>& s) { samples.push_back(s); }
+  void operator()(const SimulationSample<double>& s) {
+    if (s.cycle == cycle) samples.push_back(s);
+  }
 };
+
+/// Observer that remembers where a run was last and its first fault, for the
+/// message of a run that diverged or faulted.
+struct RunWatch {
+  double last_time_s = 0;
+  std::int64_t last_cycle = 0;
+  bool faulted = false;
+  double fault_time_s = 0;
+  std::int64_t fault_cycle = 0;
+  ControlStatus fault_status = ControlStatus::kOk;
+  void operator()(const SimulationSample<double>& s) {
+    last_time_s = s.time_s;
+    last_cycle = s.cycle;
+    if (!faulted && is_fault(s.status)) {
+      faulted = true;
+      fault_time_s = s.time_s;
+      fault_cycle = s.cycle;
+      fault_status = s.status;
+    }
+  }
+};
+
+/// One line on stderr per problem of a run (`who`: "PD", "RLC"): divergence
+/// (time, cycle, cause) or the first controller fault; true when there was one.
+inline bool report_run_problems(const char* program, const char* who,
+                                const SimulationResult<double>& r, const RunWatch& w) {
+  bool bad = false;
+  if (r.diverged) {
+    std::fprintf(stderr,
+                 "%s: %s run diverged at t = %.4f s (gait cycle %lld): the plant state left the "
+                 "finite numbers; the results are not written\n",
+                 program, who, w.last_time_s, static_cast<long long>(w.last_cycle + 1));
+    bad = true;
+  }
+  if (w.faulted) {
+    std::fprintf(stderr,
+                 "%s: %s controller fault '%s' at t = %.4f s (gait cycle %lld), %lld faulted "
+                 "periods\n",
+                 program, who, std::string(to_string(w.fault_status)).c_str(), w.fault_time_s,
+                 static_cast<long long>(w.fault_cycle + 1),
+                 static_cast<long long>(r.fault_periods));
+    bad = true;
+  }
+  return bad;
+}
 
 /// Prints "cycle | PD hip knee | RLC hip knee" position RMS in degrees.
 inline void print_cycle_table(const SimulationResult<double>& pd,
