@@ -9,45 +9,62 @@
 #include <rlc/rlc.hpp>
 
 #include "common/cli.hpp"
+#include "common/main.hpp"
+#include "common/output.hpp"
+#include "common/report.hpp"
+#include "common/scenario_flags.hpp"
 
 #include <cstdio>
-#include <fstream>
 
 using namespace rlc;
 
-int main(int argc, char** argv) try {
-  const examples::Flags flags(argc, argv,
-                              {{"--cycles", "gait cycles to simulate (default 20)"},
-                               {"--height-m", "patient height, 1.0-2.5 m (default 1.75)"},
-                               {"--mass-kg", "patient mass, 20-200 kg (default 70)"},
-                               {"--mjcf", "write the MJCF model to this file"}});
-  if (flags.help()) {
-    flags.print_usage("mujoco_plant", "RLC through the ropes on a MuJoCo plant");
-    return 0;
-  }
-  const int cycles = flags.integer("--cycles", 20, 1, 100000);
-  const double height_m = flags.number("--height-m", 1.75, 1.0, 2.5);
-  const double mass_kg = flags.number("--mass-kg", 70.0, 20.0, 200.0);
+namespace {
 
-  const auto params = LegParameters<double>::from_anthropometry(height_m, mass_kg);
-  // Hip at Winter's greater-trochanter height, 0.530 H.
-  const auto ropes = RopeGeometry<double>::default_for(params.thigh.length_m, params.shank.length_m,
-                                                       0.530 * height_m);
-  if (flags.has("--mjcf")) {
-    const std::string path = flags.text("--mjcf", "leg.xml");
-    std::ofstream(path) << make_leg_mjcf(params, &ropes);
-    std::printf("wrote %s\n", path.c_str());
+int run(int argc, char** argv) {
+  examples::Cli cli("mujoco_plant", "RLC through the ropes on a MuJoCo plant");
+  auto& app = cli.app();
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/true);
+  int cycles_flag = 0;
+  double height_flag = 0, mass_flag = 0;
+  std::string mjcf_path;
+  const auto* cycles_opt =
+      app.add_option("--cycles", cycles_flag,
+                     "gait cycles to simulate (default: the scenario's, built-in 20)")
+          ->check(examples::in_range(1, 100000));
+  const auto* height_opt =
+      app.add_option("--height-m", height_flag, "patient height, m (default 1.75)")
+          ->check(examples::in_range(1.0, 2.5));
+  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (default 70)")
+                             ->check(examples::in_range(20.0, 200.0));
+  const auto* mjcf_opt = app.add_option("--mjcf", mjcf_path, "write the MJCF model to this file");
+  if (const auto code = cli.parse(argc, argv)) return *code;
+
+  Scenario sc = scenario_options.load().scenario;
+  examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
+  examples::override_from(height_opt, height_flag, sc.patient.height_m);
+  examples::override_from(mass_opt, mass_flag, sc.patient.mass_kg);
+  if (scenario_options.validate_only()) return examples::print_resolved(sc);
+  if (*mjcf_opt) examples::prepare_output_file(mjcf_path);
+  sc.validate();
+
+  // The patient, the ropes, the gait, the disturbance and the gains of the scenario.
+  const auto params = sc.leg_parameters();
+  const auto ropes = sc.rope_geometry();
+  if (*mjcf_opt) {
+    examples::write_file(mjcf_path, make_leg_mjcf(params, &ropes));
+    std::printf("wrote %s\n", mjcf_path.c_str());
   }
-  const auto gait = presets::paper_gait<double>();
-  const PeriodicStepDisturbance<double> disturbance;
-  const BoundedTensionSolver<double> solver;  // [10, 400] N per rope
-  SimulationSettings<double> settings;
-  settings.cycles = cycles;
+  const auto gait = sc.joint_trajectory();
+  const auto disturbance = sc.disturbance_model();
+  const BoundedTensionSolver<double> solver(sc.tension_limits());  // default [10, 400] N
+  const auto settings = sc.simulation_settings();
 
   using Gait = decltype(gait);
-  RepetitiveLearningController<double, 2, Gait> on_rlc(gait, presets::tuned_default<double>());
-  RepetitiveLearningController<double, 2, Gait> on_mujoco(gait, presets::tuned_default<double>());
-  const auto ref = simulate(LegModel<double>(params), on_rlc, gait, disturbance, settings);
+  RepetitiveLearningController<double, 2, Gait> on_rlc(gait, sc.rlc_gains());
+  RepetitiveLearningController<double, 2, Gait> on_mujoco(gait, sc.rlc_gains());
+  examples::RunWatch watch;
+  const auto ref =
+      simulate(LegModel<double>(params), on_rlc, gait, disturbance, settings, nullptr, watch);
   MujocoLegPlant<> plant(params, ropes);
   double peak_tension_n = 0;
   const auto mj = simulate_on_mujoco(plant, on_mujoco, gait, disturbance, solver, settings,
@@ -56,7 +73,7 @@ int main(int argc, char** argv) try {
                                            std::max(peak_tension_n, s.tensions_n.maxCoeff());
                                      });
 
-  std::printf("MuJoCo %s, RK4 at %.0f Hz, tuned_default RLC, bounded tensions\n",
+  std::printf("MuJoCo %s, RK4 at %.0f Hz, the scenario's RLC, bounded tensions\n",
               mj_versionString(), 1.0 / settings.dt_s);
   std::printf("cycle   position RMS (deg): rlc plant hip  knee | MuJoCo plant hip  knee\n");
   for (std::size_t c = 0; c < mj.cycles.size() && c < ref.cycles.size(); ++c) {
@@ -70,11 +87,17 @@ int main(int argc, char** argv) try {
       "MuJoCo warnings %d\n",
       peak_tension_n, static_cast<long long>(mj.inexact_tension_periods), mj.max_torque_residual_nm,
       mj.mujoco_warnings);
-  return (ref.diverged || mj.diverged) ? 1 : 0;
-} catch (const rlc::examples::UsageError& e) {
-  std::fprintf(stderr, "mujoco_plant: %s (see --help)\n", e.message.c_str());
-  return 2;
-} catch (const rlc::ConfigError& e) {
-  std::fprintf(stderr, "mujoco_plant: %s\n", e.what());
-  return 2;
+  if (examples::report_run_problems("mujoco_plant", "RLC (rlc plant)", ref, watch)) return 1;
+  if (mj.diverged) {
+    std::fprintf(stderr, "mujoco_plant: the MuJoCo run diverged (%d MuJoCo warnings)\n",
+                 mj.mujoco_warnings);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return examples::guarded_main("mujoco_plant", [&] { return run(argc, argv); });
 }

@@ -10,42 +10,60 @@
 #include <rlc/scenario/toml.hpp>
 
 #include "common/cli.hpp"
+#include "common/main.hpp"
+#include "common/output.hpp"
 #include "common/report.hpp"
+#include "common/scenario_flags.hpp"
 
 #include <filesystem>
-#include <fstream>
+#include <ostream>
 
 using namespace rlc;
 
-int main(int argc, char** argv) try {
-  const examples::Flags flags(argc, argv,
-                              {{"--scenario", "scenario file (TOML); the flags override it"},
-                               {"--cycles", "gait cycles to simulate (default 20)"},
-                               {"--out", "output folder (default out)"},
-                               {"--height-m", "patient height, 1.0-2.5 m (default 1.75)"},
-                               {"--mass-kg", "patient mass, 20-200 kg (default 70)"},
-                               {"--t-min-n", "rope preload T_min (default 10 N)"},
-                               {"--t-max-n", "drive-unit limit T_max (default 400 N)"},
-                               {"--json", "(switch) print only one JSON object"}});
-  if (flags.help()) {
-    flags.print_usage("rope_tensions", "bounded rope tensions over the last gait cycle");
-    return 0;
-  }
-  Scenario sc = flags.has("--scenario") ? load_scenario(flags.text("--scenario", ""))
-                                        : Scenario::builtin_default();
-  sc.simulation.cycles = flags.integer("--cycles", sc.simulation.cycles, 1, 100000);
-  sc.simulation.output_dir = flags.text("--out", sc.simulation.output_dir);
-  sc.patient.height_m = flags.number("--height-m", sc.patient.height_m, 1.0, 2.5);
-  sc.patient.mass_kg = flags.number("--mass-kg", sc.patient.mass_kg, 20.0, 200.0);
-  if (flags.has("--t-min-n"))
-    sc.ropes.tension.min_n.setConstant(flags.number("--t-min-n", 10.0, 0.0, 1e4));
-  if (flags.has("--t-max-n"))
-    sc.ropes.tension.max_n.setConstant(flags.number("--t-max-n", 400.0, 0.0, 1e4));
+namespace {
+
+int run(int argc, char** argv) {
+  examples::Cli cli("rope_tensions", "bounded rope tensions over the last gait cycle");
+  auto& app = cli.app();
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  int cycles_flag = 0;
+  std::string out_flag;
+  double height_flag = 0, mass_flag = 0, t_min_flag = 0, t_max_flag = 0;
+  bool as_json = false;
+  const auto* cycles_opt =
+      app.add_option("--cycles", cycles_flag,
+                     "gait cycles to simulate (default: the scenario's, built-in 20); only the "
+                     "last is kept, so memory does not grow with it")
+          ->check(examples::in_range(1, 100000));
+  const auto* out_opt =
+      app.add_option("--out", out_flag, "output folder (default: the scenario's, built-in out)");
+  const auto* height_opt =
+      app.add_option("--height-m", height_flag, "patient height, m (default 1.75)")
+          ->check(examples::in_range(1.0, 2.5));
+  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (default 70)")
+                             ->check(examples::in_range(20.0, 200.0));
+  const auto* t_min_opt =
+      app.add_option("--t-min-n", t_min_flag, "rope preload T_min, N (default 10)")
+          ->check(examples::in_range(0.0, 1e4));
+  const auto* t_max_opt =
+      app.add_option("--t-max-n", t_max_flag, "drive-unit limit T_max, N (default 400)")
+          ->check(examples::in_range(0.0, 1e4));
+  app.add_flag("--json", as_json, "print only one JSON object");
+  if (const auto code = cli.parse(argc, argv)) return *code;
+
+  Scenario sc = scenario_options.load().scenario;
+  examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
+  examples::override_from(out_opt, out_flag, sc.simulation.output_dir);
+  examples::override_from(height_opt, height_flag, sc.patient.height_m);
+  examples::override_from(mass_opt, mass_flag, sc.patient.mass_kg);
+  if (*t_min_opt) sc.ropes.tension.min_n.setConstant(t_min_flag);
+  if (*t_max_opt) sc.ropes.tension.max_n.setConstant(t_max_flag);
+  if (scenario_options.validate_only()) return examples::print_resolved(sc);
+  examples::prepare_output_dir(sc.simulation.output_dir);
   sc.validate();
   const int cycles = sc.simulation.cycles;
   const std::string out_dir = sc.simulation.output_dir;
   const auto limits = sc.tension_limits();
-  const bool as_json = flags.has("--json");
 
   // The scenario's simulation, as in paper_reproduction (default: DESIGN.md §5).
   const auto leg_params = sc.leg_parameters();
@@ -54,11 +72,14 @@ int main(int argc, char** argv) try {
   RepetitiveLearningController<double, 2, decltype(gait)> rlc(gait, sc.rlc_gains());
   const auto settings = sc.simulation_settings();
   auto noise = sc.measurement_noise();
-  examples::TraceRecorder trace(
-      static_cast<std::size_t>(cycles * gait.period_s() / settings.dt_s / settings.speed_factor) +
-      2);
-  simulate(leg, rlc, gait, sc.disturbance_model(), settings, noise.enabled() ? &noise : nullptr,
-           trace);
+  examples::CycleRecorder trace{cycles - 1, {}};  // the last gait cycle only
+  examples::RunWatch watch;
+  const auto result = simulate(leg, rlc, gait, sc.disturbance_model(), settings,
+                               noise.enabled() ? &noise : nullptr, [&](const auto& s) {
+                                 watch(s);
+                                 trace(s);
+                               });
+  if (examples::report_run_problems("rope_tensions", "RLC", result, watch)) return 1;
 
   const auto ropes = sc.rope_geometry();
   const BoundedTensionSolver<double> bounded(limits);
@@ -68,8 +89,8 @@ int main(int argc, char** argv) try {
   Eigen::Matrix<double, 6, 1> t_hi = -t_lo;
   double residual_max = 0, pinv_min = 1e300, pinv_max = -1e300;
   bool feasible = true;
-  std::filesystem::create_directories(out_dir);
-  std::ofstream csv(out_dir + "/tensions.csv");
+  examples::AtomicFile csv_file(std::filesystem::path(out_dir) / "tensions.csv");
+  std::ostream& csv = csv_file.stream();
   csv << "phase,hip_nm,knee_nm,t0_n,t1_n,t2_n,t3_n,t4_n,t5_n,pinv0_n,pinv1_n,pinv2_n,pinv3_n,"
          "pinv4_n,pinv5_n\n";
   for (const auto& s : trace.samples) {
@@ -89,6 +110,7 @@ int main(int argc, char** argv) try {
     csv << '\n';
   }
 
+  examples::publish_all({&csv_file});
   if (as_json) {
     const examples::json j = {{"feasible", feasible},
                               {"t_min_n", limits.min_n.minCoeff()},
@@ -110,10 +132,10 @@ int main(int argc, char** argv) try {
               pinv_max);
   std::printf("wrote %s/tensions.csv\n", out_dir.c_str());
   return feasible ? 0 : 1;
-} catch (const rlc::examples::UsageError& e) {
-  std::fprintf(stderr, "rope_tensions: %s (see --help)\n", e.message.c_str());
-  return 2;
-} catch (const rlc::ConfigError& e) {
-  std::fprintf(stderr, "rope_tensions: %s\n", e.what());
-  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return examples::guarded_main("rope_tensions", [&] { return run(argc, argv); });
 }
