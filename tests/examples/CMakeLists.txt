@@ -40,3 +40,4 @@ target_compile_definitions(test_scenario_rerun PRIVATE RLC_EXAMPLE_RUNS="${out}"
   RLC_PLC_LOOP="$<TARGET_FILE:plc_loop>"
   RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
 add_dependencies(test_scenario_rerun paper_reproduction patient_sweep plc_loop)
+include(cli_tests.cmake)

@@ -37,10 +37,13 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <numbers>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -98,7 +101,8 @@ struct TrajectoryScenario {
   FourierSeries<double, kScenarioHarmonics> hip_deg{presets::paper_hip_deg<double>()};
   FourierSeries<double, kScenarioHarmonics> knee_deg{presets::paper_knee_deg<double>()};
   double omega_rad_s{presets::kPaperOmegaRadS<double>};
-  double speed_factor{SimulationSettings<double>{}.speed_factor};  ///< × nominal, in (0, 10]
+  /// × nominal, in (0, loop.max_speed_factor] (default 2).
+  double speed_factor{SimulationSettings<double>{}.speed_factor};
 };
 
 /// [controller]: RLC gains (eq. 19) and the PD baseline. `type` says which one
@@ -427,6 +431,7 @@ struct Scenario {
     validate_loop();
     validate_transport();
     validate_simulation();
+    validate_plausibility();
   }
 
  private:
@@ -580,6 +585,108 @@ struct Scenario {
     if (simulation.dt_s > pd_gains().max_dt_s)
       detail::throw_config_error("simulation.dt_s", simulation.dt_s,
                                  "exceeds the PD max_dt_s (every control period would be a fault)");
+  }
+
+  /// Physical plausibility: values the library accepts as numbers but no
+  /// patient, drive or PLC can have (a typo, a unit slip). Each bound's
+  /// reason is beside it; the message names the scenario key.
+  void validate_plausibility() const {
+    const auto bound = [](const std::string& key, double v, double lo, double hi,
+                          const std::string& why) {
+      if (!(v >= lo && v <= hi)) {
+        std::ostringstream range;
+        range << "must be in [" << lo << ", " << hi << "]: " << why;
+        detail::throw_config_error(key, v, range.str());
+      }
+    };
+    const auto each = [&](const std::string& key, const auto& v, double lo, double hi,
+                          const std::string& why) {
+      for (Eigen::Index i = 0; i < v.size(); ++i)
+        bound(detail::indexed(key, static_cast<int>(i)), v[i], lo, hi, why);
+    };
+    // Unbounded (inf) is allowed where the library allows it; otherwise the cap.
+    const auto each_or_inf = [&](const std::string& key, const auto& v, double hi,
+                                 const std::string& why) {
+      for (Eigen::Index i = 0; i < v.size(); ++i)
+        if (!std::isinf(v[i])) bound(detail::indexed(key, static_cast<int>(i)), v[i], 0, hi, why);
+    };
+    const double dt = simulation.dt_s;
+
+    // The RK4 step is the control period: a PLC cycle is >= 10 µs, and above
+    // 0.1 s a 1–5 s gait cycle has too few samples to be tracked.
+    bound("simulation.dt_s", dt, 1e-5, 0.1, "a control period between 10 µs and 0.1 s");
+    bound("simulation.cycles", simulation.cycles, 1, 100000, "about 3.5 days of gait at most");
+    // Gait period 2π/(ω·speed): at least 100 control periods (else the gait
+    // is sampled too coarsely to track), at most 120 s (no gait is slower).
+    const double min_period_s = 100 * dt, max_period_s = 120.0;
+    bound("trajectory.omega_rad_s", trajectory.omega_rad_s, 2 * std::numbers::pi / max_period_s,
+          2 * std::numbers::pi / min_period_s,
+          "the gait period 2 pi/omega must be 100 control periods to 120 s");
+    const double speed_lo = 2 * std::numbers::pi / (max_period_s * trajectory.omega_rad_s);
+    const double speed_hi = 2 * std::numbers::pi / (min_period_s * trajectory.omega_rad_s);
+    bound("trajectory.speed_factor", trajectory.speed_factor, speed_lo, speed_hi,
+          "the gait period 2 pi/(omega speed) must be 100 control periods to 120 s");
+
+    // Earth's 9.81, the Moon's 1.62; 30 is no place a patient trains.
+    bound("patient.gravity_m_s2", patient.gravity_m_s2, 1, 30, "m/s^2 (Earth: 9.81)");
+    // Passive joint terms of eq. (3): human values are 1–50 N m/rad and
+    // 0.1–5 N m s/rad; 10x margin for spastic joints.
+    each("patient.stiffness_nm_rad", patient.stiffness_nm_rad, 0, 500, "N m/rad of a human joint");
+    each("patient.damping_nms_rad", patient.damping_nms_rad, 0, 50, "N m s/rad of a human joint");
+
+    // Gains: above these the feedback is far past the 1 kHz loop's bandwidth
+    // on a leg of 0.1–2 kg m^2 (a unit slip, not a tuning).
+    const auto& g = controller.rlc;
+    each("controller.rlc.lambda", g.lambda, 0, 1000, "1/s, far above the gait's bandwidth");
+    each("controller.rlc.kp", g.kp, 0, 1e4, "N m/rad, the stiffest drive");
+    each("controller.rlc.ks", g.ks, 0, 1e4, "N m s/rad, the stiffest drive");
+    bound("controller.rlc.theta", g.theta, 0, 1e4, "learning gain of eq. (18)");
+    each_or_inf("controller.rlc.k_max_nm", g.k_max_nm, 1000, "N m, above any joint torque");
+    each_or_inf("controller.rlc.tau_max_nm", g.tau_max_nm, 1000, "N m, above any joint torque");
+    // A controller must refuse periods far longer than the loop's; 0.1 s
+    // is the slowest loop that can follow a gait.
+    bound("controller.rlc.max_dt_s", g.max_dt_s, dt, 0.1,
+          "the longest accepted period: from simulation.dt_s to 0.1 s");
+    if (controller.pd_source == PdGainSource::kExplicit) {
+      each("controller.pd.kp", controller.pd.kp, 0, 1e4, "N m/rad, the stiffest drive");
+      each("controller.pd.kd", controller.pd.kd, 0, 1e4, "N m s/rad, the stiffest drive");
+      bound("controller.pd.max_dt_s", controller.pd.max_dt_s, dt, 0.1,
+            "the longest accepted period: from simulation.dt_s to 0.1 s");
+    }
+
+    // Disturbance torques: a stance load of a heavy patient is < 200 N m.
+    each("disturbance.step.amplitude_nm", disturbance.step.amplitude_nm, -500, 500,
+         "N m, above any joint load");
+    each("disturbance.smooth.offset_nm", disturbance.smooth.offset_nm, -500, 500,
+         "N m, above any joint load");
+    for (Eigen::Index j = 0; j < disturbance.smooth.cos_nm.rows(); ++j) {
+      each(detail::indexed("disturbance.smooth.cos_nm", static_cast<int>(j)),
+           disturbance.smooth.cos_nm.row(j), -500, 500, "N m, above any joint load");
+      each(detail::indexed("disturbance.smooth.sin_nm", static_cast<int>(j)),
+           disturbance.smooth.sin_nm.row(j), -500, 500, "N m, above any joint load");
+    }
+    // Encoder noise: 0.5 rad (29 deg) or 10 rad/s is a broken sensor, not noise.
+    each("disturbance.noise.position_sigma_rad", disturbance.noise.position_sigma_rad, 0, 0.5,
+         "rad, a broken sensor above");
+    each("disturbance.noise.velocity_sigma_rad_s", disturbance.noise.velocity_sigma_rad_s, 0, 10,
+         "rad/s, a broken sensor above");
+
+    // Rope drives pull at most a few kN; the frame fits in a room.
+    each("ropes.tension_max_n", ropes.tension.max_n, 0, 1e4, "N, above any rope drive");
+    bound("ropes.frame_length_m", ropes.frame.length_m, 0, 10, "m, a frame fits in a room");
+    bound("ropes.frame_width_m", ropes.frame.width_m, 0, 10, "m, a frame fits in a room");
+    bound("ropes.frame_height_m", ropes.frame.height_m, 0, 10, "m, a frame fits in a room");
+
+    // Supervisor limits: a leg never turns faster than ~20 rad/s.
+    each("safety.max_velocity_rad_s", safety.max_velocity_rad_s, 0, 50, "rad/s of a human joint");
+    each_or_inf("safety.max_torque_nm", safety.max_torque_nm, 1000, "N m, above any joint torque");
+    bound("loop.max_speed_factor", loop.max_speed_factor, 0, 10, "x nominal gait speed");
+
+    // One data block for both directions would let the feedback read back
+    // the command (or the PLC overwrite it).
+    if (transport.s7.command_db == transport.s7.feedback_db)
+      detail::throw_config_error("transport.s7.feedback_db", transport.s7.feedback_db,
+                                 "must differ from transport.s7.command_db (one DB per direction)");
   }
 };
 
