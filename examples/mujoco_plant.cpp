@@ -73,6 +73,13 @@ int run(int argc, char** argv) {
                                            std::max(peak_tension_n, s.tensions_n.maxCoeff());
                                      });
 
+  if (examples::report_run_problems("mujoco_plant", "RLC (rlc plant)", ref, watch)) return 1;
+  if (mj.diverged) {
+    std::fprintf(stderr, "mujoco_plant: the MuJoCo run diverged (%d MuJoCo warnings)\n",
+                 mj.mujoco_warnings);
+    return 1;
+  }
+
   std::printf("MuJoCo %s, RK4 at %.0f Hz, the scenario's RLC, bounded tensions\n",
               mj_versionString(), 1.0 / settings.dt_s);
   std::printf("cycle   position RMS (deg): rlc plant hip  knee | MuJoCo plant hip  knee\n");
@@ -87,12 +94,6 @@ int run(int argc, char** argv) {
       "MuJoCo warnings %d\n",
       peak_tension_n, static_cast<long long>(mj.inexact_tension_periods), mj.max_torque_residual_nm,
       mj.mujoco_warnings);
-  if (examples::report_run_problems("mujoco_plant", "RLC (rlc plant)", ref, watch)) return 1;
-  if (mj.diverged) {
-    std::fprintf(stderr, "mujoco_plant: the MuJoCo run diverged (%d MuJoCo warnings)\n",
-                 mj.mujoco_warnings);
-    return 1;
-  }
   return 0;
 }
 

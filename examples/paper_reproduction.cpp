@@ -67,7 +67,7 @@ int run(int argc, char** argv) {
   examples::prepare_output_dir(out_dir);  // before the simulation, not after it
   scenario.validate();
 
-  // The plant, the gait and the disturbance (default: DESIGN.md §5).
+  // The plant, the gait and the disturbance (default: the built-in scenario).
   const auto leg_params = scenario.leg_parameters();
   const LegModel<double> leg(leg_params);
   const auto gait = scenario.joint_trajectory();
@@ -136,7 +136,8 @@ int run(int argc, char** argv) {
   const json summary = {
       {"period_s", gait.period_s()},
       {"controllers",
-       {{"pd", examples::to_json(pd_result)}, {"rlc", examples::to_json(rlc_result)}}},
+       {{"pd", examples::to_json(pd_result, "@pd_cycles@")},
+        {"rlc", examples::to_json(rlc_result, "@rlc_cycles@")}}},
       {"parameters",
        {{"preset", preset},
         {"patient",
@@ -154,7 +155,10 @@ int run(int argc, char** argv) {
         {"simulation", {{"dt_s", settings.dt_s}, {"cycles", cycles}, {"integrator", "rk4"}}}}},
       {"scenario", {{"source", scenario_source}, {"toml", scenario_toml}}}};
   examples::AtomicFile summary_file(std::filesystem::path(out_dir) / "summary.json");
-  summary_file.stream() << summary.dump(2) << '\n';
+  examples::dump_with_cycles(
+      summary_file.stream(), summary,
+      {{"@pd_cycles@", &pd_result.cycles}, {"@rlc_cycles@", &rlc_result.cycles}});
+  summary_file.stream() << '\n';
   examples::AtomicFile scenario_file(std::filesystem::path(out_dir) / "scenario.toml");
   scenario_file.stream() << scenario_toml;
 

@@ -65,7 +65,7 @@ int run(int argc, char** argv) {
   const std::string out_dir = sc.simulation.output_dir;
   const auto limits = sc.tension_limits();
 
-  // The scenario's simulation, as in paper_reproduction (default: DESIGN.md §5).
+  // The scenario's simulation, as in paper_reproduction.
   const auto leg_params = sc.leg_parameters();
   const LegModel<double> leg(leg_params);
   const auto gait = sc.joint_trajectory();

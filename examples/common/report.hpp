@@ -11,7 +11,10 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <initializer_list>
+#include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rlc::examples {
@@ -32,13 +35,58 @@ inline json to_json(const CycleMetrics<double>& m) {
           {"torque_peak_nm", to_json_array(m.torque_peak_nm)}};
 }
 
-inline json to_json(const SimulationResult<double>& r) {
-  json cycles = json::array();
-  for (const auto& m : r.cycles) cycles.push_back(to_json(m));
-  return {{"cycles", cycles},
+/// The run without its per-cycle metrics: "cycles" holds `cycles_placeholder`,
+/// which dump_with_cycles() replaces while writing (no JSON tree per cycle).
+inline json to_json(const SimulationResult<double>& r, const std::string& cycles_placeholder) {
+  return {{"cycles", cycles_placeholder},
           {"fault_periods", r.fault_periods},
           {"saturated_periods", r.saturated_periods},
           {"diverged", r.diverged}};
+}
+
+/// Writes `doc.dump(2)` with each placeholder string replaced by the array of
+/// its cycles' metrics, formatted exactly as dump(2) would, one cycle at a
+/// time: memory does not grow with the number of cycles.
+inline void dump_with_cycles(
+    std::ostream& out, const json& doc,
+    std::initializer_list<std::pair<std::string, const std::vector<CycleMetrics<double>>*>>
+        arrays) {
+  std::string text = doc.dump(2);
+  std::size_t from = 0;
+  for (;;) {
+    std::size_t at = std::string::npos;
+    const std::vector<CycleMetrics<double>>* cycles = nullptr;
+    std::size_t length = 0;
+    for (const auto& [placeholder, v] : arrays) {
+      const std::size_t p = text.find('"' + placeholder + '"', from);
+      if (p < at) {
+        at = p;
+        cycles = v;
+        length = placeholder.size() + 2;
+      }
+    }
+    if (at == std::string::npos) break;
+    out.write(text.data() + from, static_cast<std::streamsize>(at - from));
+    const std::size_t line = text.rfind('\n', at) + 1;
+    const std::string indent(text.find_first_not_of(' ', line) - line, ' ');
+    if (cycles->empty()) {
+      out << "[]";
+    } else {
+      out << "[\n";
+      for (std::size_t c = 0; c < cycles->size(); ++c) {
+        std::string item = to_json((*cycles)[c]).dump(2);
+        out << indent << "  ";
+        for (char ch : item) {
+          out << ch;
+          if (ch == '\n') out << indent << "  ";
+        }
+        out << (c + 1 < cycles->size() ? ",\n" : "\n");
+      }
+      out << indent << ']';
+    }
+    from = at + length;
+  }
+  out.write(text.data() + from, static_cast<std::streamsize>(text.size() - from));
 }
 
 inline json to_json(const SegmentParameters<double>& s) {
