@@ -1,5 +1,6 @@
 // Output helpers shared by the examples: JSON of parameters and per-cycle
-// metrics (nlohmann/json), a trace recorder, a per-cycle table.
+// metrics (nlohmann/json), a one-cycle recorder, the run watch that reports a
+// diverged or faulted run, a per-cycle table.
 #pragma once
 
 #include <rlc/control/control.hpp>
@@ -8,7 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <cstdio>
+#include <initializer_list>
+#include <ostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace rlc::examples {
@@ -29,13 +35,58 @@ inline json to_json(const CycleMetrics<double>& m) {
           {"torque_peak_nm", to_json_array(m.torque_peak_nm)}};
 }
 
-inline json to_json(const SimulationResult<double>& r) {
-  json cycles = json::array();
-  for (const auto& m : r.cycles) cycles.push_back(to_json(m));
-  return {{"cycles", cycles},
+/// The run without its per-cycle metrics: "cycles" holds `cycles_placeholder`,
+/// which dump_with_cycles() replaces while writing (no JSON tree per cycle).
+inline json to_json(const SimulationResult<double>& r, const std::string& cycles_placeholder) {
+  return {{"cycles", cycles_placeholder},
           {"fault_periods", r.fault_periods},
           {"saturated_periods", r.saturated_periods},
           {"diverged", r.diverged}};
+}
+
+/// Writes `doc.dump(2)` with each placeholder string replaced by the array of
+/// its cycles' metrics, formatted exactly as dump(2) would, one cycle at a
+/// time: memory does not grow with the number of cycles.
+inline void dump_with_cycles(
+    std::ostream& out, const json& doc,
+    std::initializer_list<std::pair<std::string, const std::vector<CycleMetrics<double>>*>>
+        arrays) {
+  std::string text = doc.dump(2);
+  std::size_t from = 0;
+  for (;;) {
+    std::size_t at = std::string::npos;
+    const std::vector<CycleMetrics<double>>* cycles = nullptr;
+    std::size_t length = 0;
+    for (const auto& [placeholder, v] : arrays) {
+      const std::size_t p = text.find('"' + placeholder + '"', from);
+      if (p < at) {
+        at = p;
+        cycles = v;
+        length = placeholder.size() + 2;
+      }
+    }
+    if (at == std::string::npos) break;
+    out.write(text.data() + from, static_cast<std::streamsize>(at - from));
+    const std::size_t line = text.rfind('\n', at) + 1;
+    const std::string indent(text.find_first_not_of(' ', line) - line, ' ');
+    if (cycles->empty()) {
+      out << "[]";
+    } else {
+      out << "[\n";
+      for (std::size_t c = 0; c < cycles->size(); ++c) {
+        std::string item = to_json((*cycles)[c]).dump(2);
+        out << indent << "  ";
+        for (char ch : item) {
+          out << ch;
+          if (ch == '\n') out << indent << "  ";
+        }
+        out << (c + 1 < cycles->size() ? ",\n" : "\n");
+      }
+      out << indent << ']';
+    }
+    from = at + length;
+  }
+  out.write(text.data() + from, static_cast<std::streamsize>(text.size() - from));
 }
 
 inline json to_json(const SegmentParameters<double>& s) {
@@ -81,12 +132,60 @@ inline json to_json(const PdGains<double, 2>& g) {
           {"max_tracking_error_rad", g.max_tracking_error_rad}};
 }
 
-/// Observer that keeps every sample (memory reserved up front).
-struct TraceRecorder {
+/// Observer that keeps the samples of one gait cycle only (`cycle`, 0-based),
+/// so memory does not grow with the number of cycles simulated.
+struct CycleRecorder {
+  std::int64_t cycle;
   std::vector<SimulationSample<double>> samples;
-  explicit TraceRecorder(std::size_t expected) { samples.reserve(expected); }
-  void operator()(const SimulationSample<double>& s) { samples.push_back(s); }
+  void operator()(const SimulationSample<double>& s) {
+    if (s.cycle == cycle) samples.push_back(s);
+  }
 };
+
+/// Observer that remembers where a run was last and its first fault, for the
+/// message of a run that diverged or faulted.
+struct RunWatch {
+  double last_time_s = 0;
+  std::int64_t last_cycle = 0;
+  bool faulted = false;
+  double fault_time_s = 0;
+  std::int64_t fault_cycle = 0;
+  ControlStatus fault_status = ControlStatus::kOk;
+  void operator()(const SimulationSample<double>& s) {
+    last_time_s = s.time_s;
+    last_cycle = s.cycle;
+    if (!faulted && is_fault(s.status)) {
+      faulted = true;
+      fault_time_s = s.time_s;
+      fault_cycle = s.cycle;
+      fault_status = s.status;
+    }
+  }
+};
+
+/// One line on stderr per problem of a run (`who`: "PD", "RLC"): divergence
+/// (time, cycle, cause) or the first controller fault; true when there was one.
+inline bool report_run_problems(const char* program, const char* who,
+                                const SimulationResult<double>& r, const RunWatch& w) {
+  bool bad = false;
+  if (r.diverged) {
+    std::fprintf(stderr,
+                 "%s: %s run diverged at t = %.4f s (gait cycle %lld): the plant state left the "
+                 "finite numbers; the results are not written\n",
+                 program, who, w.last_time_s, static_cast<long long>(w.last_cycle + 1));
+    bad = true;
+  }
+  if (w.faulted) {
+    std::fprintf(stderr,
+                 "%s: %s controller fault '%s' at t = %.4f s (gait cycle %lld), %lld faulted "
+                 "periods\n",
+                 program, who, std::string(to_string(w.fault_status)).c_str(), w.fault_time_s,
+                 static_cast<long long>(w.fault_cycle + 1),
+                 static_cast<long long>(r.fault_periods));
+    bad = true;
+  }
+  return bad;
+}
 
 /// Prints "cycle | PD hip knee | RLC hip knee" position RMS in degrees.
 inline void print_cycle_table(const SimulationResult<double>& pd,
