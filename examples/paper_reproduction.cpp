@@ -46,7 +46,7 @@ int main(int argc, char** argv) try {
   const int cycles = scenario.simulation.cycles;
   const std::string out_dir = scenario.simulation.output_dir;
 
-  // The plant, the gait and the disturbance (default: DESIGN.md §5).
+  // The plant, the gait and the disturbance (default: docs/design.md §5).
   const auto leg_params = scenario.leg_parameters();
   const LegModel<double> leg(leg_params);
   const auto gait = scenario.joint_trajectory();

@@ -130,7 +130,7 @@ int main(int argc, char** argv) try {
   const bool real = sc.transport.kind == TransportKind::kPlc;
   const S7TransportConfig s7 = sc.s7_transport_config();
 
-  // The scenario (default DESIGN.md §5: 1.75 m / 70 kg, paper gait, tuned RLC).
+  // The scenario (default docs/design.md §5: 1.75 m / 70 kg, paper gait, tuned RLC).
   const auto gait = sc.joint_trajectory();
   const auto leg = sc.leg_parameters();
   const auto geometry = sc.rope_geometry();

@@ -47,7 +47,7 @@ int main(int argc, char** argv) try {
   const auto limits = sc.tension_limits();
   const bool as_json = flags.has("--json");
 
-  // The scenario's simulation, as in paper_reproduction (default: DESIGN.md §5).
+  // The scenario's simulation, as in paper_reproduction (default: docs/design.md §5).
   const auto leg_params = sc.leg_parameters();
   const LegModel<double> leg(leg_params);
   const auto gait = sc.joint_trajectory();

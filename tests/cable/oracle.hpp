@@ -7,7 +7,7 @@
 // Among assignments whose free tensions respect the bounds it keeps the one
 // with the smallest residual ‖Aδ − r‖ and, among those, the smallest ‖δ‖.
 // The exact optimum of the solver's problem is one of the candidates, so the
-// best candidate is the optimum (DESIGN.md §4; KKT argument in test_oracle.cpp).
+// best candidate is the optimum (docs/design.md §4; KKT argument in test_oracle.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // Closed loop on a plant written here: unit inertia per joint, viscous friction
-// and the periodic stance-step disturbance of DESIGN.md §5, tracking the paper
+// and the periodic stance-step disturbance of docs/design.md §5, tracking the paper
 // gait at 1 kHz (RK4, torque held over each step). PD's per-cycle RMS error
 // settles and stays flat; RLC's falls by at least 10× within 20 cycles.
 #include <gtest/gtest.h>

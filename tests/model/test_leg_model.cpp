@@ -352,7 +352,7 @@ TYPED_TEST(LegTyped, PowerBalanceWithDampingAndTorque) {
 TYPED_TEST(LegTyped, AnthropometryMatchesReferenceTable) {
   using S = TypeParam;
   const auto p = rlc::LegParameters<S>::from_anthropometry(S(1.75), S(70));
-  // reference/anthropometry.md, 70 kg / 1.75 m, quoted to the printed digits
+  // docs/anthropometry.md, 70 kg / 1.75 m, quoted to the printed digits
   // (half a unit of the last digit, plus a hair for 0.4305 → "0.431").
   const double rd = 0.5001e-3;
   EXPECT_NEAR(p.thigh.mass_kg, 7.0, 0.05);
@@ -369,7 +369,7 @@ TYPED_TEST(LegTyped, AnthropometryMatchesReferenceTable) {
   EXPECT_NEAR(p.shank.mass_kg, 0.061 * 70, 10 * t);
   EXPECT_NEAR(p.shank.com_m, 0.606 * 0.246 * 1.75, t);
   EXPECT_NEAR(p.shank.inertia_com_kgm2, 0.061 * 70 * std::pow(0.416 * 0.246 * 1.75, 2), t);
-  // Default passive terms (DESIGN.md §5).
+  // Default passive terms (docs/design.md §5).
   EXPECT_EQ(p.stiffness_nm_rad, v2<S>(5, 3));
   EXPECT_EQ(p.neutral_angle_rad, v2<S>(0, 0));
   EXPECT_EQ(p.damping_nms_rad, v2<S>(1.0, 0.5));

@@ -24,7 +24,7 @@ struct Posture {
   Eigen::Vector2d q, dq;
 };
 
-/// `n` postures: hip in [−30°, 120°], knee flexion in [0°, 120°] (DESIGN.md
+/// `n` postures: hip in [−30°, 120°], knee flexion in [0°, 120°] (docs/design.md
 /// §2), velocities uniform in ±6 rad/s; fixed seed.
 inline std::vector<Posture> random_postures(int n, unsigned seed = 20230284u) {
   std::mt19937_64 rng(seed);

@@ -1,4 +1,4 @@
-// rlc's rope kinematics (eqs. 20–21, DESIGN.md §4) against MuJoCo's spatial
+// rlc's rope kinematics (eqs. 20–21, docs/design.md §4) against MuJoCo's spatial
 // tendons: rope lengths = ten_length, A′(θ) = −ten_Jᵀ, and the drives (motors
 // on the tendons, ctrl = tension) apply exactly A′T; they can only pull.
 #include <gtest/gtest.h>

@@ -245,7 +245,7 @@ TEST(ScenarioParse, MinimalFileTakesTheBuiltinDefaults) {
   expected.patient.height_m = 1.8;
   expected.patient.mass_kg = 80.0;
   same(s, expected, "minimal");
-  // Winter's fractions by hand (reference/anthropometry.md): thigh 0.245 H, 0.100 M.
+  // Winter's fractions by hand (docs/anthropometry.md): thigh 0.245 H, 0.100 M.
   const auto leg = s.leg_parameters();
   EXPECT_DOUBLE_EQ(leg.thigh.length_m, 0.245 * 1.8);
   EXPECT_DOUBLE_EQ(leg.thigh.mass_kg, 0.100 * 80.0);

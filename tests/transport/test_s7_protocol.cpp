@@ -1,5 +1,5 @@
 // S7 frame builders and reply parsers against frames written by hand from
-// the wire format (shared/reference/s7-protocol.md).
+// the wire format (docs/s7-protocol.md).
 #include "rlc/transport/s7_protocol.hpp"
 
 #include <gtest/gtest.h>

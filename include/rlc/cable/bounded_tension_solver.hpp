@@ -1,4 +1,4 @@
-// Bounded tension distribution (DESIGN.md §4; beyond the paper's eq. 22):
+// Bounded tension distribution (docs/design.md §4; beyond the paper's eq. 22):
 //
 //   min ‖T − T_m‖²  s.t.  A′T = τ,  T_min ≤ T ≤ T_max,  T_m = (T_min + T_max)/2.
 //

@@ -1,5 +1,5 @@
 // Rope kinematics of the planar leg (paper eqs. 20–21 reduced to joint space,
-// DESIGN.md §4). q = [q_hip, q_knee] (rad), knee relative:
+// docs/design.md §4). q = [q_hip, q_knee] (rad), knee relative:
 //
 //   knee      = L_t (sin q_hip, −cos q_hip)
 //   thigh pt  = along·e(q_hip) + across·n(q_hip)

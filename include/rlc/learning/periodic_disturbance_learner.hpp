@@ -15,7 +15,7 @@
 //    ⌈Δφ·N⌉ equal sub-intervals, each integrated exactly and projected;
 //  - Δφ > 1 (more than one gait cycle in a step): refused, kInvalidStep.
 //
-// Safeguards the paper lacks (DESIGN.md §3): box projection |k̂_j^i| ≤ k_max[i]
+// Safeguards the paper lacks (docs/design.md §3): box projection |k̂_j^i| ≤ k_max[i]
 // after each update (the hats are a partition of unity, so |D̂_i| ≤ k_max[i]
 // exactly), freeze/resume, reset, and export/import of k̂ (bit-exact).
 //

@@ -1,6 +1,6 @@
 // ControlLoop: one control period of the rope-driven leg per step() —
 // feedback from the PLC, joint-space controller (eq. 19), bounded tension
-// distribution on A′(θ) (eqs. 20–22, DESIGN.md §4), command to the PLC.
+// distribution on A′(θ) (eqs. 20–22, docs/design.md §4), command to the PLC.
 //
 //   1. read_feedback (deadline)
 //   2. basic checks (FeedbackCheck): transport status (the codec already

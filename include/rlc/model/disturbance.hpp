@@ -22,7 +22,7 @@ struct NoDisturbance {
   Vector2 evaluate(Scalar phase) const noexcept { return (*this)(phase); }
 };
 
-/// The paper's periodic step (DESIGN.md §5, foot-support resistance during
+/// The paper's periodic step (docs/design.md §5, foot-support resistance during
 /// stance): D = amplitude_nm while the wrapped phase lies in the window
 /// [start_phase, start_phase + duty_fraction) (taken modulo 1), else 0.
 /// Default: +5 N·m hip, −2.5 N·m knee over the first 60 % of each cycle.

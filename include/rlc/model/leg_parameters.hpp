@@ -91,7 +91,7 @@ struct LegParameters {
   Vector2 damping_nms_rad{Scalar(1), Scalar(0.5)};
   EndOfRangeParameters<Scalar> end_of_range{};
 
-  /// Winter (2009) Table 4.1 fractions (see reference/anthropometry.md).
+  /// Winter (2009) Table 4.1 fractions (see docs/anthropometry.md).
   struct Winter {
     static constexpr double kThighLength = 0.245, kThighMass = 0.100;
     static constexpr double kThighCom = 0.433, kThighGyration = 0.323;
@@ -102,7 +102,7 @@ struct LegParameters {
   static constexpr double kMinMassKg = 20.0, kMaxMassKg = 200.0;
 
   /// Segments from body height H (m) and mass M (kg) by Winter's table,
-  /// I = m (ρL)²; passive terms of the default scenario (DESIGN.md §5):
+  /// I = m (ρL)²; passive terms of the default scenario (docs/design.md §5):
   /// stiffness hip 5, knee 3 N·m/rad about 0, damping hip 1.0, knee 0.5
   /// N·m·s/rad. Every field may be overridden afterwards. Throws ConfigError
   /// for height_m outside [1.0, 2.5] or mass_kg outside [20, 200].

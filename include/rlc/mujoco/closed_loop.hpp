@@ -2,7 +2,7 @@
 // once per control period dt
 //   1. the controller sees the MuJoCo state θ, θ̇ and returns τ (eq. 19);
 //   2. the tension solver distributes τ on rlc's A′(θ) at that posture (eq. 22
-//      or the bounded solver of DESIGN.md §4);
+//      or the bounded solver of docs/design.md §4);
 //   3. the tensions become the drives' controls (MuJoCo applies −ten_Jᵀ T along
 //      the tendons, re-evaluated at every RK4 stage: the tension, not the
 //      torque, is held over the period), and −E(θ) − V(θ̇) − D(φ) (eq. 3) is

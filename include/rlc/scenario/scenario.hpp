@@ -54,7 +54,7 @@ inline constexpr int kScenarioHarmonics = 8;
 /// Largest basis size a scenario accepts (k̂ is allocated per patient).
 inline constexpr int kScenarioMaxBasisSize = 100000;
 /// Hip joint height above the floor as a fraction of body height (Winter,
-/// reference/anthropometry.md), for the default rope layout.
+/// docs/anthropometry.md), for the default rope layout.
 inline constexpr double kHipHeightFraction = 0.530;
 
 enum class TrajectorySource { kPaper, kCoefficients };  ///< "paper" | "custom"
@@ -263,13 +263,13 @@ struct Scenario {
   TransportScenario transport{};
   SimulationScenario simulation{};
 
-  /// What the examples run without a file (DESIGN.md §5): patient 1.75 m /
+  /// What the examples run without a file (docs/design.md §5): patient 1.75 m /
   /// 70 kg, paper gait, presets::tuned_default() with the matched PD, the
   /// periodic step (+5 / −2.5 N·m over the first 60 %), default ropes and
   /// tension bounds [10, 400] N, stub transport, dt = 1 ms, 20 cycles, "out".
   static Scenario builtin_default() {
     Scenario s;
-    s.description = "Built-in default (DESIGN.md section 5): tuned RLC vs matched PD";
+    s.description = "Built-in default (docs/design.md section 5): tuned RLC vs matched PD";
     return s;
   }
 

@@ -911,7 +911,7 @@ inline std::string to_toml(const Scenario& s) {
   w.key("description", toml_string(s.description));
 
   const auto& p = s.patient;
-  w.table("patient", "segments from Winter's table (reference/anthropometry.md)");
+  w.table("patient", "segments from Winter's table (docs/anthropometry.md)");
   w.key("height_m", toml_float(p.height_m), "body height, 1.0-2.5 m");
   w.key("mass_kg", toml_float(p.mass_kg), "body mass, 20-200 kg");
   w.key("gravity_m_s2", toml_float(p.gravity_m_s2));

@@ -1,5 +1,5 @@
 // Closed-loop simulation of a joint-space controller on the 2-DOF leg
-// (DESIGN.md §5): the controller runs once per period dt, its torque is held
+// (docs/design.md §5): the controller runs once per period dt, its torque is held
 // over the period, the plant M θ̈ + C θ̇ + G + E + V + D(φ) = τ (eq. 3) is
 // integrated by fixed-step RK4, and per-gait-cycle metrics are collected.
 // Allocation happens only when the result is set up; the loop itself does not

@@ -1,4 +1,4 @@
-// Gait phase clock (DESIGN.md §2): time-periodic quantities are indexed by the
+// Gait phase clock (docs/design.md §2): time-periodic quantities are indexed by the
 // gait phase φ ∈ [0, 1), which advances at speed·ω/2π per second. Changing the
 // speed changes only the rate, never φ itself, so what a learner stored per
 // phase stays aligned with the gait.

@@ -1,6 +1,6 @@
 // The paper's gait (Wang, Li & Zhang 2023, eqs. 1–2), converted from degrees
 // to radians. Joint order [hip, knee]: the paper's eq. (2) is the hip, eq. (1)
-// the knee; knee flexion positive, as in the paper's gait data (DESIGN.md §2).
+// the knee; knee flexion positive, as in the paper's gait data (docs/design.md §2).
 #pragma once
 
 #include "rlc/core/math.hpp"

@@ -16,7 +16,7 @@ struct JointLimits {
   Eigen::Matrix<Scalar, Dof, 1> upper_rad;
 };
 
-/// Human range of motion used by the robot (DESIGN.md §2): hip −30°…120°
+/// Human range of motion used by the robot (docs/design.md §2): hip −30°…120°
 /// (flexion positive), knee flexion 0°…120°.
 template <typename Scalar>
 JointLimits<Scalar, 2> human_leg_limits() {

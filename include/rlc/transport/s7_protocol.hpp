@@ -1,6 +1,6 @@
 // S7 protocol over ISO-on-TCP (RFC 1006 TPKT + ISO 8073 COTP class 0), the
 // subset a Snap7-style client needs: connect, Setup Communication, Read Var
-// and Write Var of byte ranges. Wire format: shared/reference/s7-protocol.md.
+// and Write Var of byte ranges. Wire format: docs/s7-protocol.md.
 //
 // Everything here is a pure function over byte spans (no I/O, no allocation,
 // noexcept): builders fill a caller's buffer, parsers validate every length
