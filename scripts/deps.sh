@@ -4,7 +4,8 @@
 set -euo pipefail
 
 packages=(build-essential cmake clang libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
-          gnuplot-nox python3 nlohmann-json3-dev libtomlplusplus-dev libmujoco-dev "$@")
+          gnuplot-nox python3 nlohmann-json3-dev libtomlplusplus-dev libmujoco-dev libcli11-dev
+          doxygen "$@")
 # node and npm run the Snap7 test server; any install of them will do.
 command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)

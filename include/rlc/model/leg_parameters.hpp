@@ -55,7 +55,7 @@ struct EndOfRangeParameters {
   Vector2 lower_rate_per_rad{Scalar(10), Scalar(10)};
   Vector2 upper_rate_per_rad{Scalar(10), Scalar(10)};
 
-  /// Throws ConfigError naming `end_of_range.<field>[i]`. Only checked when
+  /// Throws ConfigError naming `end_of_range.FIELD[i]`. Only checked when
   /// enabled (then rates > 0, gains ≥ 0, lower < upper).
   void validate() const {
     if (!enabled) return;
