@@ -26,6 +26,8 @@ trace = dir.'/trace.csv'
 stats trace using 1 nooutput
 set xrange [0:STATS_max]
 set key inside top center horizontal box opaque
+# Headroom for the key when no limit sets the y range.
+if (!has_limits) set offsets 0, 0, graph 0.25, graph 0.05
 
 # trace.csv columns: 1 time_s, 2-3 desired hip/knee rad, 4-5 desired vel,
 # 6-9 PD hip/knee rad and rad/s, 10-11 PD torque, 12-15 RLC, 16-17 RLC torque.
