@@ -67,7 +67,7 @@ int run(int argc, char** argv) {
   examples::prepare_output_dir(out_dir);  // before the simulation, not after it
   scenario.validate();
 
-  // The plant, the gait and the disturbance (default: the built-in scenario).
+  // The plant, the gait and the disturbance (default: docs/design.md §5).
   const auto leg_params = scenario.leg_parameters();
   const LegModel<double> leg(leg_params);
   const auto gait = scenario.joint_trajectory();

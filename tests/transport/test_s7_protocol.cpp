@@ -1,5 +1,5 @@
 // S7 frame builders and reply parsers against frames written by hand from
-// the wire format (RFC 1006 TPKT, ISO 8073 COTP, S7 Read/Write Var).
+// the wire format (docs/s7-protocol.md).
 #include "rlc/transport/s7/s7_protocol.hpp"
 
 #include <gtest/gtest.h>
