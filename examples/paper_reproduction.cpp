@@ -116,10 +116,11 @@ int run(int argc, char** argv) {
                        << r.velocity_rad_s[0] << ',' << r.velocity_rad_s[1] << ',' << r.torque_nm[0]
                        << ',' << r.torque_nm[1] << '\n';
                });
+  // One line for the first run with a problem.
   const bool pd_bad =
       examples::report_run_problems("paper_reproduction", "PD", pd_result, pd_watch);
   const bool rlc_bad =
-      examples::report_run_problems("paper_reproduction", "RLC", rlc_result, rlc_watch);
+      !pd_bad && examples::report_run_problems("paper_reproduction", "RLC", rlc_result, rlc_watch);
   if (pd_bad || rlc_bad) return 1;
   examples::print_cycle_table(pd_result, rlc_result);
 

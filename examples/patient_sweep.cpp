@@ -73,11 +73,11 @@ int run(int argc, char** argv) {
       const auto rlc_run =
           simulate(leg, rlc, gait, disturbance, settings, noisy ? &rlc_noise : nullptr, rlc_watch);
       // A diverged or faulted run has no meaningful RMS: say where and stop.
-      const bool pd_bad = examples::report_run_problems("patient_sweep", "PD", pd_run, pd_watch);
-      if (examples::report_run_problems("patient_sweep", "RLC", rlc_run, rlc_watch) || pd_bad) {
-        std::fprintf(stderr, "patient_sweep: (patient %.2f m, %.1f kg)\n", height_m, mass_kg);
-        return 1;
-      }
+      char who[64];
+      std::snprintf(who, sizeof who, "(patient %.2f m, %.1f kg) PD", height_m, mass_kg);
+      if (examples::report_run_problems("patient_sweep", who, pd_run, pd_watch)) return 1;
+      std::snprintf(who, sizeof who, "(patient %.2f m, %.1f kg) RLC", height_m, mass_kg);
+      if (examples::report_run_problems("patient_sweep", who, rlc_run, rlc_watch)) return 1;
       const auto p = pd_run.cycles.back().pos_rms_rad;
       const auto r = rlc_run.cycles.back().pos_rms_rad;
       const Eigen::Vector2d ratio = r.cwiseQuotient(p);

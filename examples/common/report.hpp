@@ -163,28 +163,31 @@ struct RunWatch {
   }
 };
 
-/// One line on stderr per problem of a run (`who`: "PD", "RLC"): divergence
-/// (time, cycle, cause) or the first controller fault; true when there was one.
-inline bool report_run_problems(const char* program, const char* who,
+/// One line on stderr for a run (`who`: "PD", "RLC") that diverged (time,
+/// cycle, cause) or faulted (the first fault's time, cycle and status); true
+/// when there was a problem.
+inline bool report_run_problems(const char* program, const std::string& who,
                                 const SimulationResult<double>& r, const RunWatch& w) {
-  bool bad = false;
+  char fault[160] = "";
+  if (w.faulted)
+    std::snprintf(fault, sizeof fault,
+                  "controller fault '%s' at t = %.4f s (gait cycle %lld), %lld faulted periods",
+                  std::string(to_string(w.fault_status)).c_str(), w.fault_time_s,
+                  static_cast<long long>(w.fault_cycle + 1),
+                  static_cast<long long>(r.fault_periods));
   if (r.diverged) {
     std::fprintf(stderr,
                  "%s: %s run diverged at t = %.4f s (gait cycle %lld): the plant state left the "
-                 "finite numbers; the results are not written\n",
-                 program, who, w.last_time_s, static_cast<long long>(w.last_cycle + 1));
-    bad = true;
+                 "finite numbers%s%s%s; nothing written\n",
+                 program, who.c_str(), w.last_time_s, static_cast<long long>(w.last_cycle + 1),
+                 w.faulted ? " (first " : "", fault, w.faulted ? ")" : "");
+    return true;
   }
   if (w.faulted) {
-    std::fprintf(stderr,
-                 "%s: %s controller fault '%s' at t = %.4f s (gait cycle %lld), %lld faulted "
-                 "periods\n",
-                 program, who, std::string(to_string(w.fault_status)).c_str(), w.fault_time_s,
-                 static_cast<long long>(w.fault_cycle + 1),
-                 static_cast<long long>(r.fault_periods));
-    bad = true;
+    std::fprintf(stderr, "%s: %s run: %s; nothing written\n", program, who.c_str(), fault);
+    return true;
   }
-  return bad;
+  return false;
 }
 
 /// Prints "cycle | PD hip knee | RLC hip knee" position RMS in degrees.

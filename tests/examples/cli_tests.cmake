@@ -93,6 +93,14 @@ rlc_cli_case(patient_sweep.scenario_omega_1e6 2 "omega_1e6.toml:[0-9]+:[0-9]+: t
 rlc_cli_case(plc_loop.scenario_same_db 2 "same_db.toml:[0-9]+:[0-9]+: transport.s7.feedback_db" - plc_loop --scenario ${cli_dir}/same_db.toml)
 rlc_cli_case(gait_trajectory.scenario_speed 2 "speed_1e-9.toml:[0-9]+:[0-9]+: trajectory.speed_factor" ${o}/n gait_trajectory --scenario ${cli_dir}/speed_1e-9.toml --out ${o}/n)
 
+# A run that diverges (gains inside their bounds, torque unbounded: the RLC
+# feedback is far past the 1 kHz loop's stability): exit 1, one line with the
+# time, the cycle and the cause, nothing written.
+rlc_cli_scenario(diverges "[controller]\ntype = \"rlc\"\n[controller.rlc]\nks = [10000.0, 10000.0]\nlambda = [1000.0, 1000.0]\ntau_max_nm = [inf, inf]\nk_max_nm = [inf, inf]\n[controller.pd]\ngains = \"explicit\"\nkp = [10.0, 10.0]\nkd = [20.0, 20.0]")
+rlc_cli_case(${pr}.diverged_run 1 "RLC run diverged at t = [0-9.]+ s \\(gait cycle 1\\): the plant state left the finite numbers" ${o}/div ${pr} --scenario ${cli_dir}/diverges.toml --cycles 2 --out ${o}/div)
+rlc_cli_case(patient_sweep.diverged_run 1 "patient 1.60 m, 35.0 kg\\) RLC run diverged at t = " - patient_sweep --scenario ${cli_dir}/diverges.toml --cycles 1)
+rlc_cli_case(rope_tensions.diverged_run 1 "RLC run diverged at t = " ${o}/div2 rope_tensions --scenario ${cli_dir}/diverges.toml --cycles 2 --out ${o}/div2)
+
 # A full filesystem: exit 2, nothing that looks complete.
 if(TARGET ${pr})
   add_test(NAME cli.${pr}.full_disk COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_full_disk.sh
