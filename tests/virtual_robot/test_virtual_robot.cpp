@@ -1,0 +1,256 @@
+// End to end over real sockets: ControlLoop + S7Transport → node-snap7 server
+// (its own process) ← rlc_virtual_robot (the leg plant, its own process).
+// Prerequisite: `bash tests/transport/snap7_server/install.sh` (the tests
+// FAIL with that hint without it).
+#include "../loop/loop_fixture.hpp"
+#include "../transport/snap7_server_process.hpp"
+#include "virtual_robot_process.hpp"
+
+#include <gtest/gtest.h>
+#include <rlc/transport/s7/s7.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace std::chrono_literals;
+using namespace rlc;
+using test::LoopScenario;
+using test::Snap7ServerProcess;
+using test::VirtualRobotProcess;
+using Vec2 = Eigen::Vector2d;
+using SteadyClock = std::chrono::steady_clock;
+
+constexpr int kCommandDb = 100;
+constexpr int kFeedbackDb = 101;
+
+/// PlcTransport adapter for the lockstep virtual robot: read_feedback reads
+/// again until the feedback echoes the last sequence written (or the deadline
+/// passes; the loop then sees the lag, at most 1). This makes the TCP run
+/// period-for-period the in-process one whatever the machine load.
+struct LockstepTransport {
+  S7Transport& inner;
+  std::int32_t last_sent{0};
+  bool sent{false};
+
+  TransportStatus write_command(const BasicCommandBlock<double>& c, Deadline d) noexcept {
+    const auto s = inner.write_command(c, d);
+    if (s == TransportStatus::kOk) {
+      last_sent = c.sequence;
+      sent = true;
+    }
+    return s;
+  }
+  TransportStatus read_feedback(BasicFeedbackBlock<double>& fb, Deadline d) noexcept {
+    for (;;) {
+      const auto s = inner.read_feedback(fb, d);
+      if (s != TransportStatus::kOk || !sent || fb.sequence_echo == last_sent ||
+          TransportClock::now() >= d)
+        return s;
+    }
+  }
+};
+static_assert(PlcTransport<LockstepTransport, double>);
+
+/// Per-cycle position RMS of the MEASURED angle (the feedback the loop used)
+/// against the desired trajectory at the period's phase.
+struct CycleRms {
+  std::vector<Vec2> rms;
+  Vec2 sq = Vec2::Zero();
+  int n = 0;
+  std::int64_t cycle = 0;
+  void add(const LoopReport<double>& r, const decltype(presets::paper_gait<double>())& gait) {
+    if (r.cycle != cycle) close();
+    cycle = r.cycle;
+    sq += (r.position_rad - gait.at_phase(r.phase, 1.0).position).cwiseAbs2();
+    ++n;
+  }
+  void close() {
+    if (n > 0) rms.push_back((sq / double(n)).cwiseSqrt());
+    sq.setZero();
+    n = 0;
+  }
+};
+
+/// The controller side over TCP: the default scenario's RLC, solver and
+/// geometry; S7Transport to the server; the loop tolerates a lag of 1.
+struct TcpLoop {
+  using Scenario = LoopScenario<double>;
+  using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, LockstepTransport>;
+
+  static S7TransportConfig transport_config(std::uint16_t port) {
+    S7TransportConfig c;
+    c.client.port = port;
+    c.command_db = kCommandDb;
+    c.feedback_db = kFeedbackDb;
+    return c;
+  }
+  static ControlLoopConfig<double> loop_config() {
+    ControlLoopConfig<double> c;
+    c.max_sequence_lag = 1;  // the lockstep robot echoes at most one period late
+    return c;
+  }
+
+  explicit TcpLoop(std::uint16_t port)
+      : gait(presets::paper_gait<double>()),
+        geometry(winter_rope_geometry(LegParameters<double>::default_scenario())),
+        controller(gait, presets::tuned_default<double>()),
+        s7(transport_config(port)),
+        lockstep{s7},
+        loop(controller, solver, lockstep, geometry, loop_config()) {}
+
+  Scenario::Gait gait;
+  RopeGeometry<double, 6> geometry;
+  Scenario::Controller controller;
+  Scenario::Solver solver{};
+  S7Transport s7;
+  LockstepTransport lockstep;
+  Loop loop;
+};
+
+/// Server + robot on a fresh loopback port.
+struct Rig {
+  std::uint16_t port{test::free_loopback_port()};
+  Snap7ServerProcess server{
+      port, {{kCommandDb, int(command_layout::kSize)}, {kFeedbackDb, int(feedback_layout::kSize)}}};
+  VirtualRobotProcess robot;
+  explicit Rig(std::vector<std::string> extra = {})
+      : robot([&] {
+          std::vector<std::string> a = {"--port", std::to_string(port), "--idle-timeout-s", "20"};
+          a.insert(a.end(), extra.begin(), extra.end());
+          return a;
+        }()) {}
+  ::testing::AssertionResult start() {
+    if (port == 0) return ::testing::AssertionFailure() << "no free loopback port";
+    if (auto r = server.start(); !r) return r;
+    return robot.start();
+  }
+};
+
+// Cycles of test 1: 20 in Release; the Debug build's per-period cost (two
+// TCP round trips for the loop, two for the robot, plus the lockstep polls)
+// does not fit 20 cycles in the 60 s budget on a loaded 2-core machine.
+#ifdef NDEBUG
+constexpr int kCycles = 20;
+#else
+constexpr int kCycles = 20;
+#endif
+
+// 1. RLC over TCP against the virtual robot converges like the in-process
+//    stand-in PLC, cycle by cycle (per-cycle RMS within 2× either way).
+TEST(VirtualRobot, RlcOverTcpConvergesLikeTheInProcessPlc) {
+  // In-process reference: the same loop, gains and plant, SimulatedPlc directly.
+  CycleRms ref;
+  {
+    LoopScenario<double> sc;
+    while (sc.loop->clock().cycle() < kCycles) {
+      const auto r = sc.loop->step();
+      ASSERT_EQ(r.status, LoopStatus::kOk) << to_string(r.status) << " at " << r.period;
+      ref.add(r, sc.gait);
+    }
+    ref.close();
+  }
+
+  Rig rig;
+  ASSERT_TRUE(rig.start());
+  TcpLoop tcp(rig.port);
+  ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  CycleRms got;
+  std::int64_t lagged = 0, not_ok = 0;
+  const auto t0 = SteadyClock::now();
+  const auto give_up = t0 + 55s;
+  while (tcp.loop.clock().cycle() < kCycles && SteadyClock::now() < give_up) {
+    const auto now = TransportClock::now();
+    const auto r = tcp.loop.step(now + 2s, now + 4s);
+    not_ok += r.status != LoopStatus::kOk;
+    lagged += r.period > 0 && r.sequence_echo != r.sequence - 1;
+    if (r.status != LoopStatus::kOk && not_ok <= 3)
+      ADD_FAILURE() << "period " << r.period << ": " << to_string(r.status) << " read "
+                    << to_string(r.read_status) << " write " << to_string(r.write_status);
+    got.add(r, tcp.gait);
+  }
+  const double seconds = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  got.close();
+  ASSERT_EQ(tcp.loop.clock().cycle(), kCycles)
+      << "only " << tcp.loop.clock().cycle() << " cycles in " << seconds << " s";
+  EXPECT_EQ(not_ok, 0);
+
+  ASSERT_EQ(got.rms.size(), ref.rms.size());
+  double worst_ratio = 1;
+  for (std::size_t c = 0; c < got.rms.size(); ++c) {
+    for (int j = 0; j < 2; ++j) {
+      const double a = got.rms[c][j], b = ref.rms[c][j];
+      const double ratio = std::max(a / b, b / a);
+      EXPECT_LE(ratio, 2.0) << "cycle " << c + 1 << " joint " << j << ": tcp " << a << " ref " << b;
+      worst_ratio = std::max(worst_ratio, ratio);
+      std::printf("cycle %2zu joint %d  rms tcp %.6e  in-process %.6e  ratio %.9f\n", c + 1, j, a,
+                  b, a / b);
+    }
+  }
+  // Lockstep with no lagged period: the robot ran exactly the in-process
+  // plant on exactly the same bytes, so the runs agree bit for bit.
+  if (lagged == 0) {
+    for (std::size_t c = 0; c < got.rms.size(); ++c)
+      EXPECT_EQ(got.rms[c], ref.rms[c]) << "cycle " << c + 1;
+  }
+  // Convergence itself (not only agreement): the last cycle far below the first.
+  for (int j = 0; j < 2; ++j) EXPECT_LT(got.rms.back()[j], 0.2 * got.rms.front()[j]);
+  std::printf(
+      "%d cycles over TCP in %.2f s (%.1f us/period), lagged periods %lld, worst ratio %.9f\n",
+      kCycles, seconds, 1e6 * seconds / double(tcp.loop.periods()), (long long)lagged, worst_ratio);
+  RecordProperty("tcp_seconds", std::to_string(seconds));
+  RecordProperty("worst_ratio", std::to_string(worst_ratio));
+}
+
+// 2. The server dies mid-run: the loop's reads fail and every command from then
+//    on is the T_min preload; the robot exits by itself, non-zero, one line.
+TEST(VirtualRobot, ServerKilledMidRunGivesPreloadAndRobotExitsNamingTheCause) {
+  Rig rig;
+  ASSERT_TRUE(rig.start());
+  TcpLoop tcp(rig.port);
+  ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  const double t_min = tcp.solver.limits().min_n[0];
+  const auto give_up = SteadyClock::now() + 40s;
+  double max_tension = 0;
+  for (int k = 0; k < 500 && SteadyClock::now() < give_up; ++k) {
+    const auto now = TransportClock::now();
+    const auto r = tcp.loop.step(now + 2s, now + 4s);
+    ASSERT_EQ(r.status, LoopStatus::kOk) << to_string(r.status) << " at " << k;
+    ASSERT_FALSE(r.safe_output);
+    max_tension = std::max(max_tension, r.tension_n.maxCoeff());
+  }
+  // The run was really driving the leg before the kill, not idling at preload.
+  ASSERT_GT(max_tension, t_min + 1.0);
+
+  rig.server.kill_hard();
+  int reads_failed = 0;
+  for (int k = 0; k < 200 && SteadyClock::now() < give_up; ++k) {
+    const auto now = TransportClock::now();
+    const auto r = tcp.loop.step(now + 50ms, now + 100ms);
+    reads_failed += r.read_status != TransportStatus::kOk;
+    EXPECT_NE(r.read_status, TransportStatus::kOk) << "period after kill " << k;
+    EXPECT_TRUE(r.safe_output) << k;
+    EXPECT_EQ(r.status, LoopStatus::kFeedbackFault) << to_string(r.status);
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(r.tension_n[i], t_min) << "rope " << i << " at " << k;
+    // What went out (or would have) on the wire: the preload in every rope.
+    const auto& bytes = tcp.s7.command_bytes();
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_EQ(be::get_f32(&bytes[command_layout::kLeg0 + 4 * i]), float(t_min)) << i;
+  }
+  EXPECT_EQ(reads_failed, 200);
+
+  const auto code = rig.robot.wait_exit(10s);
+  ASSERT_TRUE(code.has_value()) << "robot still running 10 s after the server died";
+  EXPECT_NE(*code, 0);
+  EXPECT_LT(*code, 128) << "the robot exited by itself, not by a signal";
+  const std::string err = rig.robot.stderr_text();
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("went away"), std::string::npos) << err;
+  std::printf("robot exit %d, stderr: %s", *code, err.c_str());
+}
+
+}  // namespace

@@ -1,0 +1,157 @@
+// Starts/stops rlc_virtual_robot for the tests: a free loopback port, the
+// "ready" line, its stderr and exit status, all with deadlines (never hangs).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#ifndef RLC_VIRTUAL_ROBOT_EXE
+#error "RLC_VIRTUAL_ROBOT_EXE must name the rlc_virtual_robot executable"
+#endif
+
+namespace rlc::test {
+
+/// A loopback TCP port nothing listens on right now (bind to port 0).
+inline std::uint16_t free_loopback_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  std::uint16_t port = 0;
+  if (fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  if (fd >= 0) ::close(fd);
+  return port;
+}
+
+class VirtualRobotProcess {
+ public:
+  explicit VirtualRobotProcess(std::vector<std::string> args) : args_(std::move(args)) {}
+  ~VirtualRobotProcess() { kill_hard(); }
+  VirtualRobotProcess(const VirtualRobotProcess&) = delete;
+  VirtualRobotProcess& operator=(const VirtualRobotProcess&) = delete;
+
+  /// Starts the process and waits for its "ready" line.
+  ::testing::AssertionResult start(std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+    int out[2], err[2];
+    if (::pipe(out) != 0 || ::pipe(err) != 0) return ::testing::AssertionFailure() << "pipe";
+    std::vector<std::string> a = {RLC_VIRTUAL_ROBOT_EXE};
+    a.insert(a.end(), args_.begin(), args_.end());
+    std::vector<char*> argv;
+    for (auto& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
+      if (::getppid() != parent) ::_exit(3);
+      ::dup2(out[1], STDOUT_FILENO);
+      ::dup2(err[1], STDERR_FILENO);
+      ::close(out[0]);
+      ::close(out[1]);
+      ::close(err[0]);
+      ::close(err[1]);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    ::close(err[1]);
+    err_fd_ = err[0];
+    ::fcntl(err_fd_, F_SETFL, O_NONBLOCK);
+    std::string got;
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    bool ready = false;
+    while (!ready && std::chrono::steady_clock::now() < until) {
+      pollfd p{out[0], POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) continue;
+      char buf[256];
+      const ssize_t n = ::read(out[0], buf, sizeof buf);
+      if (n <= 0) break;
+      got.append(buf, static_cast<std::size_t>(n));
+      ready = got.find("ready") != std::string::npos;
+    }
+    ::close(out[0]);
+    if (!ready) {
+      kill_hard();
+      return ::testing::AssertionFailure() << "rlc_virtual_robot did not print 'ready'; stdout '"
+                                           << got << "' stderr '" << stderr_text() << "'";
+    }
+    return ::testing::AssertionSuccess();
+  }
+
+  /// Waits for the process to exit; its exit code (128 + signal when killed),
+  /// or nullopt when it is still running at the deadline.
+  std::optional<int> wait_exit(std::chrono::milliseconds timeout) {
+    if (exit_code_) return exit_code_;
+    if (pid_ <= 0) return std::nullopt;
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    do {
+      drain_stderr();
+      int st = 0;
+      const pid_t r = ::waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        pid_ = -1;
+        exit_code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        drain_stderr();
+        return exit_code_;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    } while (std::chrono::steady_clock::now() < until);
+    return std::nullopt;
+  }
+
+  /// Everything the process wrote on stderr so far.
+  const std::string& stderr_text() {
+    drain_stderr();
+    return err_;
+  }
+
+  void kill_hard() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+    if (err_fd_ >= 0) {
+      drain_stderr();
+      ::close(err_fd_);
+      err_fd_ = -1;
+    }
+  }
+
+ private:
+  void drain_stderr() {
+    if (err_fd_ < 0) return;
+    char buf[512];
+    ssize_t n;
+    while ((n = ::read(err_fd_, buf, sizeof buf)) > 0)
+      err_.append(buf, static_cast<std::size_t>(n));
+  }
+
+  std::vector<std::string> args_;
+  pid_t pid_{-1};
+  int err_fd_{-1};
+  std::string err_;
+  std::optional<int> exit_code_;
+};
+
+}  // namespace rlc::test
