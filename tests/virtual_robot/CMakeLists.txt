@@ -15,3 +15,8 @@ target_compile_definitions(test_virtual_robot PRIVATE
   RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
   RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
   RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>")
+# Optimised even in Debug builds (assertions stay on): 20 gait cycles are
+# 60 000 periods of TCP round trips plus the controller's own work, which at
+# -O0 does not fit the 60 s budget (see test_virtual_robot.cpp).
+target_compile_options(rlc_virtual_robot PRIVATE -O2)
+target_compile_options(test_virtual_robot PRIVATE -O2)

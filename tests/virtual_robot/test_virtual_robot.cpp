@@ -7,6 +7,8 @@
 #include "virtual_robot_process.hpp"
 
 #include <gtest/gtest.h>
+#include <rlc/safety/loop_supervisor.hpp>
+#include <rlc/scenario/scenario.hpp>
 #include <rlc/transport/s7/s7.hpp>
 
 #include <algorithm>
@@ -112,6 +114,33 @@ struct TcpLoop {
   Loop loop;
 };
 
+/// TcpLoop with the safety supervisor configured from the default scenario's
+/// [safety] table (Scenario::supervisor_config()).
+struct SupervisedTcpLoop {
+  using Scenario = LoopScenario<double>;
+  using Supervisor = LoopSafetySupervisor<Scenario::Controller>;
+  using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, LockstepTransport, Supervisor>;
+
+  explicit SupervisedTcpLoop(std::uint16_t port)
+      : gait(presets::paper_gait<double>()),
+        geometry(winter_rope_geometry(LegParameters<double>::default_scenario())),
+        controller(gait, presets::tuned_default<double>()),
+        s7(TcpLoop::transport_config(port)),
+        lockstep{s7},
+        supervisor_config(rlc::Scenario::builtin_default().supervisor_config()),
+        loop(controller, solver, lockstep, geometry, TcpLoop::loop_config(),
+             Supervisor(controller, supervisor_config)) {}
+
+  Scenario::Gait gait;
+  RopeGeometry<double, 6> geometry;
+  Scenario::Controller controller;
+  Scenario::Solver solver{};
+  S7Transport s7;
+  LockstepTransport lockstep;
+  SupervisorConfig<double, 2, 6> supervisor_config;
+  Loop loop;
+};
+
 /// Server + robot on a fresh loopback port.
 struct Rig {
   std::uint16_t port{test::free_loopback_port()};
@@ -131,14 +160,14 @@ struct Rig {
   }
 };
 
-// Cycles of test 1: 20 in Release; the Debug build's per-period cost (two
-// TCP round trips for the loop, two for the robot, plus the lockstep polls)
-// does not fit 20 cycles in the 60 s budget on a loaded 2-core machine.
-#ifdef NDEBUG
+// Cycles of test 1: the full 20. Each period is two TCP round trips of the
+// loop plus the robot's read and write and the lockstep polls, through the
+// node server, on a 2-core machine shared with other builds. Measured: 24 s
+// for the TCP run in Release (~400 us/period); at -O0 only 10 cycles in 55 s
+// (and 74 s for the in-process reference), so CMake builds this test and the
+// robot with -O2 in every configuration (assertions stay on). The run gives up
+// at 55 s and says how far it got.
 constexpr int kCycles = 20;
-#else
-constexpr int kCycles = 20;
-#endif
 
 // 1. RLC over TCP against the virtual robot converges like the in-process
 //    stand-in PLC, cycle by cycle (per-cycle RMS within 2× either way).
@@ -251,6 +280,66 @@ TEST(VirtualRobot, ServerKilledMidRunGivesPreloadAndRobotExitsNamingTheCause) {
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_NE(err.find("went away"), std::string::npos) << err;
   std::printf("robot exit %d, stderr: %s", *code, err.c_str());
+}
+
+// 3. A frozen PLC (the feedback DB stops changing after kFresh plant periods):
+//    from the first period that reads the frozen block on, the loop with the
+//    supervisor writes nothing but the T_min preload, and the supervisor
+//    latches kFeedbackStale within its watchdog window (max_stale_periods
+//    bridged periods, the next one latches).
+TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) {
+  constexpr int kFresh = 300;  // plant periods with live feedback
+  Rig rig({"--freeze-feedback-after", std::to_string(kFresh)});
+  ASSERT_TRUE(rig.start());
+  SupervisedTcpLoop tcp(rig.port);
+  ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  const double t_min = tcp.supervisor_config.tension.min_n[0];
+  const int window = tcp.supervisor_config.max_stale_periods;
+  ASSERT_GE(window, 1);
+  const auto give_up = SteadyClock::now() + 40s;
+  double max_tension = 0;
+  // Loop step k reads the echo of command k (lockstep); steps 0..kFresh are fresh.
+  for (int k = 0; k <= kFresh && SteadyClock::now() < give_up; ++k) {
+    const auto now = TransportClock::now();
+    const auto r = tcp.loop.step(now + 2s, now + 4s);
+    ASSERT_EQ(r.status, LoopStatus::kOk) << to_string(r.status) << " at " << k;
+    ASSERT_EQ(r.sequence_echo, k);
+    max_tension = std::max(max_tension, r.tension_n.maxCoeff());
+  }
+  ASSERT_FALSE(tcp.loop.supervisor().faulted());
+  ASSERT_GT(max_tension, t_min + 1.0);  // it was driving the leg before the freeze
+
+  int latched_at = -1;
+  for (int k = 1; k <= 50 && SteadyClock::now() < give_up; ++k) {
+    const auto now = TransportClock::now();
+    // Short deadline: the lockstep adapter waits for an echo that never comes.
+    const auto r = tcp.loop.step(now + 20ms, now + 1s);
+    EXPECT_EQ(r.sequence_echo, kFresh) << "frozen block changed at " << k;
+    EXPECT_TRUE(r.safe_output) << "period " << k << " after the freeze";
+    EXPECT_FALSE(r.controller_ran) << k;
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(r.tension_n[i], t_min) << "rope " << i << " at " << k;
+    const auto& bytes = tcp.s7.command_bytes();
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_EQ(be::get_f32(&bytes[command_layout::kLeg0 + 4 * i]), float(t_min)) << i;
+    EXPECT_EQ(r.write_status, TransportStatus::kOk) << k;
+    if (latched_at < 0 && tcp.loop.supervisor().faulted()) latched_at = k;
+  }
+  ASSERT_GT(latched_at, 0) << "no fault latched in 50 frozen periods";
+  EXPECT_LE(latched_at, window + 1) << "latched after the watchdog window";
+  EXPECT_GT(latched_at, window) << "the window bridges max_stale_periods periods";
+  EXPECT_EQ(tcp.loop.supervisor().fault().reason, FaultReason::kFeedbackStale)
+      << tcp.loop.supervisor().fault().message();
+  // What the server holds as the command: the preload (seen by a second client).
+  S7Client observer(TcpLoop::transport_config(rig.port).client);
+  ASSERT_EQ(observer.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  CommandBuffer on_server{};
+  ASSERT_EQ(observer.read_db(kCommandDb, 0, on_server, TransportClock::now() + 1s),
+            TransportStatus::kOk);
+  BasicCommandBlock<double> held;
+  ASSERT_EQ(decode(on_server, held), CodecStatus::kOk);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(held.tension_n[0][i], t_min) << i;
+  std::printf("frozen after %d periods: fault latched %d periods later (max_stale_periods %d)\n",
+              kFresh, latched_at, window);
 }
 
 }  // namespace
