@@ -9,7 +9,7 @@ if(NOT RLC_NODE_EXECUTABLE)
   set(RLC_NODE_EXECUTABLE node)  # the tests fail with a message telling what to install
 endif()
 rlc_add_test(test_virtual_robot SOURCES test_virtual_robot.cpp LABELS virtual_robot
-             PROPERTIES TIMEOUT 90)
+             PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE)
 add_dependencies(test_virtual_robot rlc_virtual_robot)
 target_compile_definitions(test_virtual_robot PRIVATE
   RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
@@ -20,3 +20,12 @@ target_compile_definitions(test_virtual_robot PRIVATE
 # -O0 does not fit the 60 s budget (see test_virtual_robot.cpp).
 target_compile_options(rlc_virtual_robot PRIVATE -O2)
 target_compile_options(test_virtual_robot PRIVATE -O2)
+
+# Bad arguments: one line on stderr and exit code 2 (before any connection).
+foreach(args "--host;10.0.0.1;--port;1" "--port;0" "--port;x" "--bogus" "" "--port;1;--max-periods")
+  string(REPLACE ";" "_" tag "${args}")
+  string(REPLACE ";" " " argstr "${args}")
+  add_test(NAME virtual_robot.rejects${tag}
+           COMMAND sh -c "$<TARGET_FILE:rlc_virtual_robot> ${argstr} >/dev/null 2>&1; test $? -eq 2")
+  set_tests_properties(virtual_robot.rejects${tag} PROPERTIES LABELS virtual_robot)
+endforeach()

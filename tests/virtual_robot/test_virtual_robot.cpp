@@ -342,4 +342,40 @@ TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) 
               kFresh, latched_at, window);
 }
 
+// 4. --realtime: the plant free-runs at 1 kHz without any command (the PLC
+//    cycle does not wait for the controller) and the process stops by itself
+//    after --max-periods, exit 0; the feedback's cycle counter says how many
+//    periods ran.
+TEST(VirtualRobot, RealtimeModeFreeRunsAndStopsAfterMaxPeriods) {
+  constexpr int kPeriods = 400;
+  Rig rig({"--realtime", "--max-periods", std::to_string(kPeriods)});
+  const auto t0 = SteadyClock::now();
+  ASSERT_TRUE(rig.start());
+  const auto code = rig.robot.wait_exit(20s);
+  const double s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  ASSERT_TRUE(code.has_value()) << "still running after 20 s";
+  EXPECT_EQ(*code, 0) << rig.robot.stderr_text();
+  EXPECT_GE(s, 0.001 * kPeriods) << "faster than 1 kHz";
+  S7Client observer(TcpLoop::transport_config(rig.port).client);
+  ASSERT_EQ(observer.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  FeedbackBuffer on_server{};
+  ASSERT_EQ(observer.read_db(kFeedbackDb, 0, on_server, TransportClock::now() + 1s),
+            TransportStatus::kOk);
+  BasicFeedbackBlock<double> fb;
+  ASSERT_EQ(decode(on_server, fb), CodecStatus::kOk);
+  EXPECT_EQ(fb.cycle_counter, kPeriods);
+  EXPECT_EQ(fb.sequence_echo, 0);  // no command was ever written
+}
+
+// 5. SIGTERM stops the robot cleanly (exit 0, nothing on stderr).
+TEST(VirtualRobot, StopsOnSigterm) {
+  Rig rig;
+  ASSERT_TRUE(rig.start());
+  rig.robot.terminate();
+  const auto code = rig.robot.wait_exit(10s);
+  ASSERT_TRUE(code.has_value()) << "still running 10 s after SIGTERM";
+  EXPECT_EQ(*code, 0);
+  EXPECT_EQ(rig.robot.stderr_text(), "");
+}
+
 }  // namespace

@@ -125,6 +125,11 @@ class VirtualRobotProcess {
     return err_;
   }
 
+  /// SIGTERM: the process should stop by itself (then wait_exit).
+  void terminate() {
+    if (pid_ > 0) ::kill(pid_, SIGTERM);
+  }
+
   void kill_hard() {
     if (pid_ > 0) {
       ::kill(pid_, SIGKILL);
