@@ -212,9 +212,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (o.freeze_after >= 0 && periods >= o.freeze_after) plc.freeze_feedback(true);
-    if (plc.read_feedback(feedback, Clock::now()) != rlc::TransportStatus::kOk &&
-        !plc.state().allFinite()) {
-      std::fprintf(stderr, "rlc_virtual_robot: plant diverged at period %lld\n", periods);
+    // A diverged plant keeps its last good feedback bytes (read_feedback
+    // still kOk), so divergence is checked on the state itself.
+    const auto fs = plc.read_feedback(feedback, Clock::now());
+    if (fs != rlc::TransportStatus::kOk || !plc.state().allFinite()) {
+      std::fprintf(stderr, "rlc_virtual_robot: plant failed at period %lld (%s, state %s)\n",
+                   periods, std::string(rlc::to_string(fs)).c_str(),
+                   plc.state().allFinite() ? "finite" : "diverged");
       return 1;
     }
     if (const auto s = client.write_db(fb_db, 0, plc.feedback_bytes(), Clock::now() + 1s);
