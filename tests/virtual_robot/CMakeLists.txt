@@ -1,0 +1,31 @@
+# Virtual robot (label virtual_robot): the leg plant of the stand-in PLC as its
+# own process behind the node-snap7 test server, driven over TCP by
+# ControlLoop + S7Transport. Needs tests/transport/snap7_server/install.sh.
+add_executable(rlc_virtual_robot virtual_robot.cpp)
+target_link_libraries(rlc_virtual_robot PRIVATE rlc::rlc rlc::s7 rlc_project_options)
+
+find_program(RLC_NODE_EXECUTABLE node)
+if(NOT RLC_NODE_EXECUTABLE)
+  set(RLC_NODE_EXECUTABLE node)  # the tests fail with a message telling what to install
+endif()
+rlc_add_test(test_virtual_robot SOURCES test_virtual_robot.cpp LABELS virtual_robot
+             PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE)
+add_dependencies(test_virtual_robot rlc_virtual_robot)
+target_compile_definitions(test_virtual_robot PRIVATE
+  RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
+  RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
+  RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>")
+# Optimised even in Debug builds (assertions stay on): 20 gait cycles are
+# 60 000 periods of TCP round trips plus the controller's own work, which at
+# -O0 does not fit the 60 s budget (see test_virtual_robot.cpp).
+target_compile_options(rlc_virtual_robot PRIVATE -O2)
+target_compile_options(test_virtual_robot PRIVATE -O2)
+
+# Bad arguments: one line on stderr and exit code 2 (before any connection).
+foreach(args "--host;10.0.0.1;--port;1" "--port;0" "--port;x" "--bogus" "" "--port;1;--max-periods")
+  string(REPLACE ";" "_" tag "${args}")
+  string(REPLACE ";" " " argstr "${args}")
+  add_test(NAME virtual_robot.rejects${tag}
+           COMMAND sh -c "$<TARGET_FILE:rlc_virtual_robot> ${argstr} >/dev/null 2>&1; test $? -eq 2")
+  set_tests_properties(virtual_robot.rejects${tag} PROPERTIES LABELS virtual_robot)
+endforeach()
