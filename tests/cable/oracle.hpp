@@ -2,10 +2,11 @@
 // brute-force enumeration of all 3^R active-set assignments (each rope free,
 // at its lower bound or at its upper bound). For each assignment the free
 // tensions are the minimum-norm least-squares solution of
-//   A_F δ_F = r − A_X δ_X   (δ = T − T_m),
+//   A_F δ_F = r − A_X δ_X   (δ = T − T_ref),
 // computed from an eigen-decomposition of A_F A_Fᵀ (not the solver's method).
 // Among assignments whose free tensions respect the bounds it keeps the one
-// with the smallest residual ‖Aδ − r‖ and, among those, the smallest ‖δ‖.
+// with the smallest residual ‖Aδ − r‖ and, among those, the smallest ‖δ‖
+// (δ = T − T_ref; T_ref the midpoint unless given).
 // The exact optimum of the solver's problem is one of the candidates, so the
 // best candidate is the optimum (DESIGN.md §4; KKT argument in test_oracle.cpp).
 #pragma once
@@ -43,22 +44,24 @@ template <typename Scalar, int Ropes>
 struct OracleResult {
   Eigen::Matrix<Scalar, Ropes, 1> tensions_n;
   Scalar residual_nm{std::numeric_limits<Scalar>::infinity()};
-  Scalar distance_sq{std::numeric_limits<Scalar>::infinity()};  ///< ‖T − T_m‖²
+  Scalar distance_sq{std::numeric_limits<Scalar>::infinity()};  ///< ‖T − T_ref‖²
   int candidates{0};
 };
 
 /// Computes in `Internal` precision (double by default) regardless of Scalar.
 template <typename Scalar, int Ropes, typename Internal = double>
-OracleResult<Scalar, Ropes> enumerate_oracle(const Eigen::Matrix<Scalar, 2, Ropes>& a_in,
-                                             const Eigen::Matrix<Scalar, 2, 1>& tau_in,
-                                             const Eigen::Matrix<Scalar, Ropes, 1>& tmin_in,
-                                             const Eigen::Matrix<Scalar, Ropes, 1>& tmax_in,
-                                             double residual_tie = 1e-9) {
+OracleResult<Scalar, Ropes> enumerate_oracle(
+    const Eigen::Matrix<Scalar, 2, Ropes>& a_in, const Eigen::Matrix<Scalar, 2, 1>& tau_in,
+    const Eigen::Matrix<Scalar, Ropes, 1>& tmin_in, const Eigen::Matrix<Scalar, Ropes, 1>& tmax_in,
+    double residual_tie = 1e-9, const Eigen::Matrix<Scalar, Ropes, 1>* ref_in = nullptr) {
   using L = Internal;
   const Eigen::Matrix<L, 2, Ropes> a = a_in.template cast<L>();
   const Eigen::Matrix<L, 2, 1> tau = tau_in.template cast<L>();
   const Eigen::Matrix<L, Ropes, 1> lo = tmin_in.template cast<L>(), hi = tmax_in.template cast<L>();
-  const Eigen::Matrix<L, Ropes, 1> mid = (lo + hi) / L(2);
+  // δ is measured from the reference (default: the midpoint).
+  const Eigen::Matrix<L, Ropes, 1> mid =
+      ref_in ? Eigen::Matrix<L, Ropes, 1>(ref_in->template cast<L>())
+             : Eigen::Matrix<L, Ropes, 1>((lo + hi) / L(2));
   const Eigen::Matrix<L, 2, 1> r = tau - a * mid;
 
   OracleResult<Scalar, Ropes> best;

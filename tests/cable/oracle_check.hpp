@@ -44,6 +44,22 @@ struct OracleTolerances<float> {
   static constexpr double infeasible_above = 5e-2;
 };
 
+/// `m` rounded to Scalar one element at a time through a volatile: the
+/// solver and the oracle must see the same Scalar data, and GCC 12 at -O2/-O3
+/// was seen to forward the double source through an Eigen cast<float>() and
+/// back (the rounding vanished). A volatile store/load cannot be elided.
+template <typename Scalar, typename Derived>
+Eigen::Matrix<Scalar, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> round_to(
+    const Eigen::MatrixBase<Derived>& m) {
+  Eigen::Matrix<Scalar, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> out;
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+      volatile Scalar v = static_cast<Scalar>(m(i, j));
+      out(i, j) = v;
+    }
+  return out;
+}
+
 /// Checks `count` random problems; returns statistics (EXPECTs inside).
 template <typename Scalar>
 OracleStats run_oracle_comparison(unsigned seed, int count) {
@@ -54,11 +70,11 @@ OracleStats run_oracle_comparison(unsigned seed, int count) {
   for (int k = 0; k < count && failures < 20; ++k) {
     const TensionProblem pd = gen.next();
     // Round the data to Scalar first so solver and oracle see the same problem.
-    const Eigen::Matrix<Scalar, 2, 6> a = pd.a.cast<Scalar>();
-    const Eigen::Matrix<Scalar, 2, 1> tau = pd.tau_nm.cast<Scalar>();
+    const Eigen::Matrix<Scalar, 2, 6> a = round_to<Scalar>(pd.a);
+    const Eigen::Matrix<Scalar, 2, 1> tau = round_to<Scalar>(pd.tau_nm);
     TensionLimits<Scalar, 6> lim;
-    lim.min_n = pd.min_n.cast<Scalar>();
-    lim.max_n = pd.max_n.cast<Scalar>();
+    lim.min_n = round_to<Scalar>(pd.min_n);
+    lim.max_n = round_to<Scalar>(pd.max_n);
     const BoundedTensionSolver<Scalar, 6> solver(lim);
     const auto res = solver.solve(a, tau);
     const auto o = enumerate_oracle<Scalar, 6, double>(a, tau, lim.min_n, lim.max_n);

@@ -118,7 +118,8 @@ TEST(Geometry, ValidationNamesTheBadField) {
 TEST(Geometry, TensionLimitsValidation) {
   EXPECT_NO_THROW(rlc::TensionLimits<double>::common(10, 400));
   EXPECT_THROW(rlc::TensionLimits<double>::common(-1, 400), ConfigError);
-  EXPECT_THROW(rlc::TensionLimits<double>::common(50, 50), ConfigError);
+  EXPECT_NO_THROW(rlc::TensionLimits<double>::common(50, 50));  // pinned ropes
+  EXPECT_THROW(rlc::TensionLimits<double>::common(50, 49), ConfigError);
   EXPECT_THROW(rlc::TensionLimits<double>::common(10, std::numeric_limits<double>::infinity()),
                ConfigError);
   rlc::TensionLimits<double> l;
@@ -126,8 +127,17 @@ TEST(Geometry, TensionLimitsValidation) {
   EXPECT_NE(config_error_message([&] { l.validate(); }).find("max_n[3]"), std::string::npos);
   EXPECT_THROW(rlc::BoundedTensionSolver<double>{l}, ConfigError);
   rlc::BoundedTensionSolver<double>::Options o;
-  o.max_iterations = 0;
+  o.rank_tolerance = 2;
   EXPECT_THROW((rlc::BoundedTensionSolver<double>{rlc::TensionLimits<double>{}, o}), ConfigError);
+  // A reference tension outside its rope's bounds names the rope.
+  rlc::TensionLimits<double> r;
+  r.reference_n = Eigen::Matrix<double, 6, 1>::Constant(50);
+  EXPECT_NO_THROW(r.validate());
+  (*r.reference_n)[4] = 401;
+  EXPECT_NE(config_error_message([&] { r.validate(); }).find("reference_n[4]"), std::string::npos);
+  EXPECT_THROW(rlc::ClosedFormTensionSolver<double>{r}, ConfigError);
+  (*r.reference_n)[4] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(r.validate(), ConfigError);
 }
 
 }  // namespace

@@ -1,27 +1,47 @@
-// Bounded tension distribution (DESIGN.md §4; beyond the paper's eq. 22):
+// Bounded tension distribution (beyond the paper's eq. 22):
 //
-//   min ‖T − T_m‖²  s.t.  A′T = τ,  T_min ≤ T ≤ T_max,  T_m = (T_min + T_max)/2.
+//   min ½‖T − T_ref‖²  s.t.  A′T = τ,  T_min ≤ T ≤ T_max,
 //
-// With δ = T − T_m, h = (T_max − T_min)/2 and r = τ − A′T_m the KKT conditions
-// read  δ = clamp(A′ᵀλ, −h, h),  A′δ = r  for a multiplier λ ∈ ℝ² of the
-// equality. A rope is "free" when |a_iᵀλ| < h_i and "fixed" at a bound
-// otherwise; a fixed rope's bound multiplier has the right sign exactly when
-// its unconstrained tension T_m,i + a_iᵀλ lies beyond that bound.
+// T_ref the reference tension per rope (TensionLimits::reference(), default
+// the midpoint). In δ = T − T_ref, lo = T_min − T_ref ≤ 0 ≤ hi = T_max − T_ref,
+// r = τ − A′T_ref the KKT conditions read δ = clamp(A′ᵀλ, lo, hi), A′δ = r.
 //
-// Active-set iteration (primal–dual active set = semismooth Newton on λ):
-//   1. fix at their bounds the ropes whose unconstrained tension violates a
-//      bound, release fixed ropes whose multiplier has the wrong sign;
-//   2. re-solve the free ropes with the equality constraint, one 2×2 solve:
-//      (Σ_free a_i a_iᵀ) Δλ = r − A′δ;
-//   3. move λ along Δλ with an exact line search on the (concave, piecewise
-//      quadratic) dual function: ropes are fixed/released in the order their
-//      tension reaches a bound, so every step makes monotone progress and the
-//      iteration cannot cycle (as one-at-a-time fix/release can). When the
-//      active set is right the full step is taken and A′T = τ holds exactly.
-// The dual is unbounded exactly when τ is outside the achievable torque
-// polygon (torque_polygon.hpp); then the fallback returns in-bound tensions
-// minimising ‖A′T − τ‖ (and ‖T − T_m‖ among those), status kInfeasible.
-// Typical solves take 1–3 iterations; all of it is noexcept and allocation-free.
+// Method: the dual active-set method of Goldfarb & Idnani (1983) specialised
+// to bounds. The working set S holds ropes fixed at a bound (with the two
+// torque equations they must be linearly independent: the free columns A′_F
+// keep rank 2, so |S| ≤ R − 2). For a given S the free tensions are
+// δ_F = A′_Fᵀλ with (A′_F A′_Fᵀ)λ = r − A′_S δ_S, solved through an LQ
+// factorisation of A′_F (never the normal equations: accurate to
+// eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
+// solution about T_ref (S = ∅), then repeatedly picks the most violated free
+// rope p (ties: the smaller index) and raises its bound multiplier t ≥ 0:
+//   • full step: p reaches its bound and joins S;
+//   • partial step: a multiplier in S reaches zero first (ties: the smaller
+//     index); that rope is released and the same p continues;
+//   • p is dependent on S (A′_{F∖p} rank < 2) and no multiplier can drop:
+//     τ is outside the achievable torque polygon (infeasible).
+// All multipliers stay ≥ 0 (dual feasible) throughout.
+//
+// Iteration bound. Each full step strictly increases ½‖δ‖² (the primal moves
+// with t > 0 and zᵀn_p = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p > 0), partial steps never
+// decrease it, and after a full step δ is the unique minimiser with S as
+// equalities, so its value identifies S: no working set recurs after a full
+// step. Hence full steps ≤ W(R) = Σ_{k=1}^{R−2} C(R,k)·2^k (sets of k ropes,
+// each at one of two bounds; W(6) = 472), and since every partial step removes
+// one rope that a full step added, partial steps ≤ full steps. Total
+// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes). The bound holds
+// in exact arithmetic; kIterationLimit remains only as a defensive status
+// should round-off ever break the strict increase.
+//
+// Degenerate A′ (the non-pinned columns of rank < 2 to 64·R·eps): the
+// achievable torques form a segment; the exact bounded minimum-residual T is
+// found on it directly (one 1-D clamp problem, share_along_line), status
+// kDegenerate, and TensionResult::exact() is true when τ lies on the segment.
+// Infeasible τ: the exact closest point of the torque polygon
+// (zonotope_min_residual), in-bound tensions, status kInfeasible — or
+// kAtBound when that residual is round-off (τ on the polygon's edge).
+// Pinned ropes (T_min = T_max) are held at their tension throughout.
+// Everything is noexcept and allocation-free.
 #pragma once
 
 #include "rlc/cable/tension_result.hpp"
@@ -34,6 +54,63 @@
 #include <limits>
 
 namespace rlc {
+namespace detail {
+
+/// W(R) = Σ_{k=1}^{R−2} C(R,k)·2^k: working sets of the bounded active-set method.
+constexpr int bounded_working_sets(int ropes) noexcept {
+  long long total = 0, binom = 1;
+  for (int k = 1; k <= ropes - 2; ++k) {
+    binom = binom * (ropes - k + 1) / k;
+    total += binom << k;
+  }
+  return static_cast<int>(total);
+}
+
+/// LQ factor of the columns of A′ selected by `mask` (row-pivoted Gram–Schmidt
+/// as RowLq): P·A′_F = L·Qᵀ. whiten(v) = L⁻¹Pv.
+template <typename Scalar, int Ropes>
+struct MaskedLq {
+  bool swapped{false};
+  bool full_rank{false};
+  Scalar l11{0}, l21{0}, l22{0};
+  Eigen::Matrix<Scalar, Ropes, 1> q1{Eigen::Matrix<Scalar, Ropes, 1>::Zero()};
+  Eigen::Matrix<Scalar, Ropes, 1> q2{Eigen::Matrix<Scalar, Ropes, 1>::Zero()};
+
+  MaskedLq() = default;
+  MaskedLq(const Eigen::Matrix<Scalar, 2, Ropes>& a, const bool* free, Scalar rank_tol) noexcept {
+    Eigen::Matrix<Scalar, Ropes, 1> r1, r2;
+    for (int i = 0; i < Ropes; ++i) {
+      r1[i] = free[i] ? a(0, i) : Scalar(0);
+      r2[i] = free[i] ? a(1, i) : Scalar(0);
+    }
+    if (r2.squaredNorm() > r1.squaredNorm()) {
+      swapped = true;
+      r1.swap(r2);
+    }
+    l11 = r1.norm();
+    if (!(l11 > Scalar(0))) return;
+    q1 = r1 / l11;
+    l21 = q1.dot(r2);
+    Eigen::Matrix<Scalar, Ropes, 1> v = r2 - l21 * q1;
+    const Scalar again = q1.dot(v);  // re-orthogonalise once (twice is enough)
+    v -= again * q1;
+    l21 += again;
+    l22 = v.norm();
+    full_rank = l22 > rank_tol * l11;
+    if (full_rank) q2 = v / l22;
+  }
+
+  /// Row i of Q (= L⁻¹P a_i for a selected column, but orthonormal to round-off).
+  Eigen::Matrix<Scalar, 2, 1> q_row(int i) const noexcept { return {q1[i], q2[i]}; }
+
+  Eigen::Matrix<Scalar, 2, 1> whiten(Scalar v0, Scalar v1) const noexcept {
+    const Scalar a = swapped ? v1 : v0, b = swapped ? v0 : v1;
+    const Scalar w1 = a / l11;
+    return {w1, (b - l21 * w1) / l22};
+  }
+};
+
+}  // namespace detail
 
 template <typename Scalar, int Ropes = 6>
 class BoundedTensionSolver {
@@ -44,36 +121,43 @@ class BoundedTensionSolver {
   using Limits = TensionLimits<Scalar, Ropes>;
   using Result = TensionResult<Scalar, Ropes>;
 
+  /// Iteration bound of the active-set method (header comment): 2·W(R).
+  static constexpr int kIterationBound = 2 * detail::bounded_working_sets(Ropes);
+
   struct Options {
-    int max_iterations{50};
-    /// σ_min/σ_max of A′ below which the problem is treated as degenerate.
-    Scalar rank_tolerance{default_rank_tolerance<Scalar>()};
+    /// l22/l11 of the LQ factor of A′ (≈ σ_min/σ_max) at or below which A′ is
+    /// treated as rank 1. Default 64·R·eps: only what round-off cannot tell
+    /// from rank 1, so nearly rank-1 A′ are still solved exactly.
+    Scalar rank_tolerance{Scalar(64 * Ropes) * Eigen::NumTraits<Scalar>::epsilon()};
   };
 
-  /// Default: every rope in [10 N, 400 N] (preload, drive-unit limit).
+  /// Default: every rope in [10 N, 400 N] (preload, drive-unit limit), T_ref the midpoint.
   BoundedTensionSolver() : BoundedTensionSolver(Limits::common()) {}
 
   explicit BoundedTensionSolver(const Limits& limits, Options options = {})
       : limits_(limits), options_(options) {
     limits_.validate();
-    if (options_.max_iterations < 1)
-      detail::throw_config_error("bounded_tension_solver.max_iterations", options_.max_iterations,
-                                 "must be >= 1");
     require_in_range("bounded_tension_solver.rank_tolerance", options_.rank_tolerance, Scalar(0),
                      Scalar(1));
+    ref_ = limits_.reference();
+    lo_ = limits_.min_n - ref_;
+    hi_ = limits_.max_n - ref_;
     mid_ = limits_.mid_n();
     half_ = (limits_.max_n - limits_.min_n) / Scalar(2);
+    for (int i = 0; i < Ropes; ++i) pinned_[i] = !(limits_.max_n[i] > limits_.min_n[i]);
   }
 
   const Limits& limits() const noexcept { return limits_; }
   const Options& options() const noexcept { return options_; }
 
-  /// Bounded tensions for joint torque τ (N·m) at structure matrix A′.
-  /// kOk / kAtBound: A′T = τ to round-off, optimal. kInfeasible: fallback,
-  /// within bounds, minimum ‖A′T − τ‖. kDegenerate: rank(A′) < 2, same
-  /// fallback. kInvalidInput: NaN/Inf → every tension at T_min. The returned
-  /// tensions always satisfy T_min ≤ T ≤ T_max.
-  Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
+  /// Bounded tensions for joint torque τ (N·m) at structure matrix A′ (m).
+  /// kOk / kAtBound: A′T = τ to round-off, optimal. kInfeasible: within
+  /// bounds, minimum ‖A′T − τ‖ (then minimum ‖T − T_ref‖). kDegenerate:
+  /// rank(A′) < 2, the same fallback on the segment (exact() tells whether τ
+  /// was reached). kInvalidInput: NaN/Inf → every tension at T_min. The
+  /// returned tensions always satisfy T_min ≤ T ≤ T_max; `iterations` counts
+  /// active-set steps (≤ kIterationBound).
+  [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
     Result res;
     if (!a.allFinite() || !tau_nm.allFinite()) {
       res.tensions_n = limits_.min_n;
@@ -81,180 +165,192 @@ class BoundedTensionSolver {
       res.residual_nm = std::numeric_limits<Scalar>::infinity();
       return res;
     }
-    const Vector2 r = tau_nm - a * mid_;
-    const detail::RowLq<Scalar, Ropes> lq(a, options_.rank_tolerance);
-    VectorR delta;
-    if (lq.rank < 2) {
-      detail::zonotope_min_residual<Scalar, Ropes>(a, half_, r, delta);
-      finish(a, tau_nm, delta, TensionStatus::kDegenerate, 1, res);
-      return res;
-    }
-
     const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
     Scalar scale = tau_nm.cwiseAbs().sum();
     for (int i = 0; i < Ropes; ++i) scale += a.col(i).cwiseAbs().sum() * limits_.max_n[i];
-    const Scalar tol = Scalar(4 * Ropes) * eps * scale;
+    const Scalar tol = Scalar(8 * Ropes) * eps * scale;  // torque round-off (N·m)
+    const Scalar tol_n = Scalar(8 * Ropes) * eps * limits_.max_n.maxCoeff();  // tension (N)
+    const Vector2 r = tau_nm - a * ref_;
 
-    Vector2 lambda = Vector2::Zero();
-    VectorR b = VectorR::Zero();  // a_iᵀλ
-    bool unbounded = false;
-    int it = 0;
-    Scalar gnorm = std::numeric_limits<Scalar>::infinity();
-    for (; it < options_.max_iterations; ++it) {
-      delta = b.cwiseMax(-half_).cwiseMin(half_);
-      const Vector2 g = r - a * delta;  // −∇ of the dual objective
-      gnorm = g.cwiseAbs().maxCoeff();
-      if (gnorm <= tol) break;
-      // Not done after two steps: the exact polygon test tells an infeasible
-      // τ (the dual is unbounded, Newton would only wander) from a slow case.
-      if (it == 2 && polygon_margin(a, r) < -tol) {
-        unbounded = true;
-        break;
-      }
-      // Newton matrix over the free ropes (step 2).
-      Scalar h00 = 0, h01 = 0, h11 = 0;
-      for (int i = 0; i < Ropes; ++i) {
-        if (std::abs(b[i]) < half_[i]) {
-          h00 += a(0, i) * a(0, i);
-          h01 += a(0, i) * a(1, i);
-          h11 += a(1, i) * a(1, i);
-        }
-      }
-      const Scalar tr = h00 + h11;
-      Scalar det = h00 * h11 - h01 * h01;
-      // Only a numerically singular matrix is regularised: an ill-conditioned
-      // but regular one still gives a good step (the next iterations refine it).
-      if (!(det > Scalar(16) * eps * tr * tr)) {
-        // Fewer than two independent free ropes: regularised step (still a
-        // descent direction; the line search does the rest).
-        Scalar mu = std::sqrt(eps) * tr;
-        if (!(mu > Scalar(0))) mu = a.squaredNorm();
-        h00 += mu;
-        h11 += mu;
-        det = h00 * h11 - h01 * h01;
-      }
-      const Vector2 d((h11 * g[0] - h01 * g[1]) / det, (h00 * g[1] - h01 * g[0]) / det);
-      const VectorR c = a.transpose() * d;
-      const Scalar alpha = line_search(b, c, d.dot(r));
-      if (!(alpha >= Scalar(0))) {
-        unbounded = true;
-        break;
-      }
-      lambda += alpha * d;
-      b = a.transpose() * lambda;
-    }
-    if (!unbounded && gnorm <= tol) {
-      bool at_bound = false;
-      for (int i = 0; i < Ropes; ++i) at_bound = at_bound || !(std::abs(b[i]) < half_[i]);
-      finish(a, tau_nm, delta, at_bound ? TensionStatus::kAtBound : TensionStatus::kOk, it, res);
+    bool is_free[Ropes];
+    for (int i = 0; i < Ropes; ++i) is_free[i] = !pinned_[i];
+    detail::MaskedLq<Scalar, Ropes> lq(a, is_free, options_.rank_tolerance);
+    VectorR delta = VectorR::Zero();
+    if (!lq.full_rank) {
+      degenerate(a, r, is_free, delta);
+      finish(a, tau_nm, delta, TensionStatus::kDegenerate, 0, res);
+      res.torque_exact = res.residual_nm <= tol;
       return res;
     }
-    // Fallback: τ outside (or on the edge of) the achievable polygon.
+
+    // side[i]: +1 fixed at hi, −1 fixed at lo, 0 free (pinned ropes: not free, δ = 0).
+    int side[Ropes] = {};
+    Vector2 rho = r;  // r − A′_S δ_S
+    int p = -1;       // rope whose multiplier is being raised
+    int sp = 0;       // +1: p violates hi, −1: p violates lo
+    Scalar t = 0;     // multiplier of p
+    int it = 0;
+    bool infeasible = false;
+    bool converged = false;
+    while (it <= kIterationBound) {
+      const Vector2 y =
+          p >= 0 ? lq.whiten(rho[0] + Scalar(sp) * t * a(0, p), rho[1] + Scalar(sp) * t * a(1, p))
+                 : lq.whiten(rho[0], rho[1]);
+      if (p < 0) {
+        // Most violated free rope (strict >: ties go to the smaller index).
+        Scalar worst = tol_n;
+        for (int i = 0; i < Ropes; ++i) {
+          if (!is_free[i]) continue;
+          const Scalar d = lq.q_row(i).dot(y);
+          delta[i] = d;
+          if (d - hi_[i] > worst) {
+            worst = d - hi_[i];
+            p = i;
+            sp = 1;
+          } else if (lo_[i] - d > worst) {
+            worst = lo_[i] - d;
+            p = i;
+            sp = -1;
+          }
+        }
+        if (p < 0) {
+          converged = true;
+          break;
+        }
+        t = 0;
+      }
+      ++it;
+      const Vector2 cp = lq.q_row(p);
+      // Partial step: the first multiplier in S to reach zero (ties: smaller index).
+      Scalar t1 = std::numeric_limits<Scalar>::infinity();
+      int drop = -1;
+      for (int i = 0; i < Ropes; ++i) {
+        if (side[i] == 0) continue;
+        const Vector2 ci = lq.whiten(a(0, i), a(1, i));
+        const Scalar rate = Scalar(side[i] * sp) * ci.dot(cp);  // du_i/dt
+        if (!(rate < Scalar(0))) continue;
+        const Scalar u = side[i] > 0 ? ci.dot(y) - hi_[i] : lo_[i] - ci.dot(y);
+        const Scalar ti = std::max(u, Scalar(0)) / -rate;
+        if (ti < t1) {
+          t1 = ti;
+          drop = i;
+        }
+      }
+      // Full step: p reaches its bound, unless it depends on S (then κ = 0).
+      is_free[p] = false;
+      const detail::MaskedLq<Scalar, Ropes> lq_without(a, is_free, options_.rank_tolerance);
+      is_free[p] = true;
+      Scalar t2 = std::numeric_limits<Scalar>::infinity();
+      if (lq_without.full_rank) {
+        const Scalar ratio = (lq_without.l11 * lq_without.l22) / (lq.l11 * lq.l22);
+        const Scalar kappa = ratio * ratio;  // 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p
+        const Scalar dp = cp.dot(y) - Scalar(sp) * t;
+        const Scalar violation = sp > 0 ? dp - hi_[p] : lo_[p] - dp;
+        t2 = std::max(violation, Scalar(0)) / kappa;
+      }
+      if (drop < 0 && !(t2 < std::numeric_limits<Scalar>::infinity())) {
+        infeasible = true;
+        break;
+      }
+      if (drop < 0 || t2 <= t1) {
+        const Scalar bound = sp > 0 ? hi_[p] : lo_[p];
+        side[p] = sp;
+        is_free[p] = false;
+        delta[p] = bound;
+        rho -= a.col(p) * bound;
+        lq = lq_without;
+        p = -1;
+      } else {
+        t += t1;
+        side[drop] = 0;
+        is_free[drop] = true;
+        rho += a.col(drop) * delta[drop];
+        lq = detail::MaskedLq<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
+      }
+    }
+    Result gi;
+    if (converged) {
+      for (int i = 0; i < Ropes; ++i)
+        if (side[i] != 0) delta[i] = side[i] > 0 ? hi_[i] : lo_[i];
+      bool at_bound = false;
+      for (int i = 0; i < Ropes; ++i)
+        at_bound = at_bound || !(delta[i] < hi_[i] && delta[i] > lo_[i]);
+      finish(a, tau_nm, delta, at_bound ? TensionStatus::kAtBound : TensionStatus::kOk, it, gi);
+      if (gi.residual_nm <= tol) {
+        gi.torque_exact = true;
+        return gi;
+      }
+    }
+    // Infeasible (or, defensively, out of iterations): exact closest point of the polygon.
     VectorR fallback;
-    const bool inside = detail::zonotope_min_residual<Scalar, Ropes>(a, half_, r, fallback);
-    finish(a, tau_nm, fallback, TensionStatus::kInfeasible, it + 1, res);
+    const VectorR rho_mid = ref_ - mid_;
+    detail::zonotope_min_residual<Scalar, Ropes>(a, half_, tau_nm - a * mid_, fallback, &rho_mid);
+    finish(a, tau_nm, mid_ - ref_ + fallback,
+           infeasible || converged ? TensionStatus::kInfeasible : TensionStatus::kIterationLimit,
+           it, res);
+    if (converged && gi.residual_nm < res.residual_nm) {
+      res = gi;  // round-off beyond tol in both: keep the better, flagged not exact
+      res.status = TensionStatus::kInfeasible;
+    }
     if (res.residual_nm <= tol) {
       res.status = TensionStatus::kAtBound;  // on the edge: the exact bounded optimum
-    } else if (inside && !unbounded) {
-      // Iteration cap strictly inside the polygon: keep the best bounded iterate.
-      finish(a, tau_nm, delta, TensionStatus::kIterationLimit, it, res);
+      res.torque_exact = true;
     }
     return res;
   }
 
  private:
+  /// Rank-1 A′ ≈ w qᵀ over the free ropes: q·δ = c with c the least-squares
+  /// coordinate clamped to the reachable range, δ closest to 0 (T closest to T_ref).
+  void degenerate(const Matrix& a, const Vector2& r, const bool* is_free,
+                  VectorR& delta) const noexcept {
+    delta.setZero();
+    Eigen::Matrix<Scalar, Ropes, 1> r1, r2;
+    for (int i = 0; i < Ropes; ++i) {
+      r1[i] = is_free[i] ? a(0, i) : Scalar(0);
+      r2[i] = is_free[i] ? a(1, i) : Scalar(0);
+    }
+    const bool swapped = r2.squaredNorm() > r1.squaredNorm();
+    if (swapped) r1.swap(r2);
+    const Scalar l11 = r1.norm();
+    if (!(l11 > Scalar(0))) return;  // nothing acts: T = T_ref
+    const VectorR q = r1 / l11;
+    const Scalar l21 = q.dot(r2);
+    // A′δ ≈ w (qᵀδ), w = P(l11, l21).
+    const Vector2 w = swapped ? Vector2(l21, l11) : Vector2(l11, l21);
+    Scalar c = w.dot(r) / w.squaredNorm();
+    Scalar c_lo = 0, c_hi = 0;
+    Scalar s[Ropes], ref[Ropes], lo[Ropes], hi[Ropes], x[Ropes];
+    for (int i = 0; i < Ropes; ++i) {
+      s[i] = is_free[i] ? q[i] : Scalar(0);
+      ref[i] = 0;
+      lo[i] = lo_[i];
+      hi[i] = hi_[i];
+      c_lo += std::min(s[i] * lo[i], s[i] * hi[i]);
+      c_hi += std::max(s[i] * lo[i], s[i] * hi[i]);
+    }
+    c = std::clamp(c, c_lo, c_hi);
+    detail::share_along_line<Scalar, Ropes>(s, ref, lo, hi, Ropes, c, x);
+    for (int i = 0; i < Ropes; ++i) delta[i] = is_free[i] ? x[i] : Scalar(0);
+  }
+
   void finish(const Matrix& a, const Vector2& tau_nm, const VectorR& delta, TensionStatus status,
               int iterations, Result& res) const noexcept {
-    res.tensions_n = (mid_ + delta).cwiseMax(limits_.min_n).cwiseMin(limits_.max_n);
+    res.tensions_n = (ref_ + delta).cwiseMax(limits_.min_n).cwiseMin(limits_.max_n);
     res.status = status;
     res.achieved_torque_nm = a * res.tensions_n;
     res.residual_nm = (res.achieved_torque_nm - tau_nm).norm();
     res.iterations = iterations;
-  }
-
-  /// torque_margin_nm for r = τ − A′T_m (mid/half precomputed).
-  Scalar polygon_margin(const Matrix& a, const Vector2& r) const noexcept {
-    Scalar margin = std::numeric_limits<Scalar>::infinity();
-    for (int k = 0; k < Ropes; ++k) {
-      const Scalar nk = a.col(k).norm();
-      if (!(nk > Scalar(0))) continue;
-      const Vector2 n(-a(1, k) / nk, a(0, k) / nk);
-      Scalar support = 0;
-      for (int j = 0; j < Ropes; ++j) support += half_[j] * std::abs(a.col(j).dot(n));
-      margin = std::min(margin, support - std::abs(n.dot(r)));
-    }
-    return margin;
-  }
-
-  /// Exact line search: smallest α ≥ 0 with φ'(α) = 0,
-  /// φ'(α) = Σ c_i clamp(b_i + α c_i, ±h_i) − dᵀr (continuous, non-decreasing,
-  /// negative at 0). Returns −1 when φ' stays negative (dual unbounded).
-  Scalar line_search(const VectorR& b, const VectorR& c, Scalar dr) const noexcept {
-    struct Event {
-      Scalar alpha;
-      int rope;
-      bool enters;  // becomes free (else: reaches a bound)
-    };
-    Event ev[2 * Ropes];
-    int n = 0;
-    Scalar value = -dr;  // φ'(0)
-    Scalar slope = 0;
-    int free_count = 0;
-    for (int i = 0; i < Ropes; ++i) {
-      const Scalar ci = c[i], bi = b[i], hi = half_[i];
-      value += ci * std::clamp(bi, -hi, hi);
-      if (ci > Scalar(0)) {
-        if (bi < -hi)
-          ev[n++] = {(-hi - bi) / ci, i, true};
-        else if (bi < hi) {
-          slope += ci * ci;
-          ++free_count;
-        }
-        if (bi < hi) ev[n++] = {(hi - bi) / ci, i, false};
-      } else if (ci < Scalar(0)) {
-        if (bi > hi)
-          ev[n++] = {(hi - bi) / ci, i, true};
-        else if (bi > -hi) {
-          slope += ci * ci;
-          ++free_count;
-        }
-        if (bi > -hi) ev[n++] = {(-hi - bi) / ci, i, false};
-      }
-    }
-    // Insertion sort by α (n ≤ 2·Ropes).
-    for (int k = 1; k < n; ++k) {
-      const Event key = ev[k];
-      int m = k - 1;
-      while (m >= 0 && ev[m].alpha > key.alpha) {
-        ev[m + 1] = ev[m];
-        --m;
-      }
-      ev[m + 1] = key;
-    }
-    Scalar at = 0;
-    for (int k = 0; k < n; ++k) {
-      if (slope > Scalar(0)) {
-        const Scalar root = at - value / slope;
-        if (root <= ev[k].alpha) return std::max(root, at);
-      }
-      value += slope * (ev[k].alpha - at);
-      at = ev[k].alpha;
-      const Scalar c2 = c[ev[k].rope] * c[ev[k].rope];
-      if (ev[k].enters) {
-        slope += c2;
-        ++free_count;
-      } else {
-        slope = (--free_count == 0) ? Scalar(0) : slope - c2;
-      }
-      if (value >= Scalar(0)) return at;
-    }
-    if (slope > Scalar(0)) return at - value / slope;
-    return value >= Scalar(0) ? at : Scalar(-1);
+    res.torque_exact = false;
   }
 
   Limits limits_;
   Options options_;
-  VectorR mid_, half_;
+  VectorR ref_, lo_, hi_, mid_, half_;
+  bool pinned_[Ropes] = {};
 };
+
+static_assert(TensionSolver<BoundedTensionSolver<double>, double, 6>);
+static_assert(TensionSolver<BoundedTensionSolver<float>, float, 6>);
 
 }  // namespace rlc

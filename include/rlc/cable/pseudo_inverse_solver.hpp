@@ -32,7 +32,7 @@ class PseudoInverseTensionSolver {
   /// T = A′⁺τ (eq. 22). kOk for full rank (residual ≈ 0); kDegenerate when
   /// rank(A′) < 2: the pseudo-inverse of the rank-1 truncation (the
   /// least-squares, minimum-norm T), or T = 0 for A′ = 0. Never NaN.
-  Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
+  [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
     Result res;
     if (!a.allFinite() || !tau_nm.allFinite()) {
       res.tensions_n.setConstant(safe_tension_n_);
@@ -60,6 +60,12 @@ class PseudoInverseTensionSolver {
     }
     res.achieved_torque_nm = a * res.tensions_n;
     res.residual_nm = (res.achieved_torque_nm - tau_nm).norm();
+    // Truthful exactness for the rank-1 case: τ in the range of the truncation.
+    const Scalar scale =
+        a.cwiseAbs().sum() * res.tensions_n.cwiseAbs().maxCoeff() + tau_nm.cwiseAbs().sum();
+    res.torque_exact =
+        res.status == TensionStatus::kOk ||
+        res.residual_nm <= Scalar(8 * Ropes) * Eigen::NumTraits<Scalar>::epsilon() * scale;
     return res;
   }
 
@@ -67,5 +73,8 @@ class PseudoInverseTensionSolver {
   Scalar safe_tension_n_;
   Scalar rank_tolerance_;
 };
+
+static_assert(TensionSolver<PseudoInverseTensionSolver<double>, double, 6>);
+static_assert(TensionSolver<PseudoInverseTensionSolver<float>, float, 6>);
 
 }  // namespace rlc

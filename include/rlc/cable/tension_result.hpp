@@ -7,20 +7,27 @@
 
 #include <cmath>
 #include <concepts>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace rlc {
 
-enum class TensionStatus {
-  kOk,             ///< A′T = τ exactly (to round-off), every tension strictly inside its bounds
-  kAtBound,        ///< A′T = τ exactly, some tensions sit at T_min or T_max
-  kInfeasible,     ///< no bounded T gives τ: fallback within bounds minimising ‖A′T − τ‖
-  kDegenerate,     ///< rank(A′) < 2: bounded minimum-residual T (min ‖T − T_m‖ among those)
-  kInvalidInput,   ///< NaN/Inf in A′ or τ: every tension at T_min (safe output)
-  kIterationLimit  ///< active-set iteration cap hit (not seen in tests): best bounded iterate
+enum class TensionStatus : std::uint8_t {
+  kOk = 0,          ///< A′T = τ exactly (to round-off), every tension strictly inside its bounds
+  kAtBound,         ///< A′T = τ exactly, some tensions sit at T_min or T_max (pinned ropes too)
+  kInfeasible,      ///< no bounded T gives τ: fallback within bounds minimising ‖A′T − τ‖
+  kDegenerate,      ///< rank(A′) < 2: bounded minimum-residual T (min ‖T − T_ref‖ among
+                    ///< those); TensionResult::exact() says whether τ was reached
+  kInvalidInput,    ///< NaN/Inf in A′ or τ: every tension at T_min (safe output)
+  kIterationLimit,  ///< defensive only: the iteration bound of the solver's header was
+                    ///< exceeded (round-off); best bounded iterate. No test reaches it.
+  kRefused          ///< a closed-form method gave up (τ may still be feasible): in-bound
+                    ///< tensions, residual reported
 };
 
-constexpr const char* to_string(TensionStatus s) noexcept {
+[[nodiscard]] constexpr std::string_view to_string(TensionStatus s) noexcept {
   switch (s) {
     case TensionStatus::kOk:
       return "ok";
@@ -34,24 +41,33 @@ constexpr const char* to_string(TensionStatus s) noexcept {
       return "invalid_input";
     case TensionStatus::kIterationLimit:
       return "iteration_limit";
+    case TensionStatus::kRefused:
+      return "refused";
   }
   return "unknown";
 }
 
-/// True when the returned tensions produce the requested torque (kOk, kAtBound).
-constexpr bool exact(TensionStatus s) noexcept {
+/// True when the status alone guarantees that the tensions produce the
+/// requested torque (kOk, kAtBound). A kDegenerate result may also be exact:
+/// ask TensionResult::exact().
+[[nodiscard]] constexpr bool exact(TensionStatus s) noexcept {
   return s == TensionStatus::kOk || s == TensionStatus::kAtBound;
 }
 
-/// Per-rope tension bounds (N). Drive unit of the paper: at most 400 N; a small
-/// preload T_min keeps every rope taut.
+/// Per-rope tension bounds and reference tension (N). Drive unit of the paper:
+/// at most 400 N; a small preload T_min keeps every rope taut. A rope with
+/// T_min = T_max is pinned at that tension.
 template <typename Scalar, int Ropes = 6>
 struct TensionLimits {
   using Vector = Eigen::Matrix<Scalar, Ropes, 1>;
   Vector min_n{Vector::Constant(Scalar(10))};
   Vector max_n{Vector::Constant(Scalar(400))};
+  /// T_ref: the tension each rope keeps when the torque does not ask otherwise
+  /// (the bounded solvers minimise ‖T − T_ref‖). Unset: the midpoint
+  /// (T_min + T_max)/2, what the paper's method implies. Must lie in [T_min, T_max].
+  std::optional<Vector> reference_n{};
 
-  /// Same bounds for every rope.
+  /// Same bounds for every rope (reference: the midpoint).
   static TensionLimits common(Scalar min_n = Scalar(10), Scalar max_n = Scalar(400)) {
     TensionLimits l;
     l.min_n.setConstant(min_n);
@@ -60,20 +76,32 @@ struct TensionLimits {
     return l;
   }
 
-  /// Throws ConfigError unless 0 ≤ min_n[i] < max_n[i] < ∞ for every rope.
+  /// Throws ConfigError unless 0 ≤ min_n[i] ≤ max_n[i] < ∞ for every rope and
+  /// a set reference lies in [min_n[i], max_n[i]].
   void validate() const {
     for (int i = 0; i < Ropes; ++i) {
       const std::string idx = detail::indexed("", i);
       require_non_negative("tension_limits.min_n" + idx, min_n[i]);
       require_finite("tension_limits.max_n" + idx, max_n[i]);
-      if (!(max_n[i] > min_n[i]))
-        detail::throw_config_error("tension_limits.max_n" + idx, max_n[i],
-                                   "must be greater than tension_limits.min_n" + idx);
+      if (!(max_n[i] >= min_n[i]))
+        detail::throw_config_error(
+            "tension_limits.max_n" + idx, max_n[i],
+            "must be greater than tension_limits.min_n" + idx + " (or equal to it: a pinned rope)");
+      if (reference_n) {
+        const Scalar t = (*reference_n)[i];
+        require_finite("tension_limits.reference_n" + idx, t);
+        if (!(t >= min_n[i] && t <= max_n[i]))
+          detail::throw_config_error(
+              "tension_limits.reference_n" + idx, t,
+              "must lie in [tension_limits.min_n" + idx + ", tension_limits.max_n" + idx + "]");
+      }
     }
   }
 
-  /// T_m = (T_min + T_max)/2, the centre the bounded solver stays close to.
+  /// T_m = (T_min + T_max)/2.
   Vector mid_n() const { return (min_n + max_n) / Scalar(2); }
+  /// T_ref: reference_n if set, else the midpoint.
+  Vector reference() const { return reference_n ? *reference_n : mid_n(); }
 };
 
 /// Result of one tension solve.
@@ -84,9 +112,17 @@ struct TensionResult {
   Eigen::Matrix<Scalar, 2, 1> achieved_torque_nm{Eigen::Matrix<Scalar, 2, 1>::Zero()};  ///< A′T
   /// ‖A′T − τ‖ (N·m); +∞ for kInvalidInput (nothing was achieved reliably).
   Scalar residual_nm{0};
-  int iterations{0};  ///< active-set iterations (0 for closed-form solves)
+  /// Active-set iterations (bounded solver), ropes fixed at a bound
+  /// (closed-form solver), 0 for the pseudo-inverse.
+  int iterations{0};
+  /// A′T = τ to round-off. Always true for kOk/kAtBound; for kDegenerate true
+  /// when τ lies on the (segment-shaped) achievable set.
+  bool torque_exact{false};
 
-  bool exact() const noexcept { return rlc::exact(status); }
+  /// True when the tensions produce the requested torque.
+  [[nodiscard]] bool exact() const noexcept {
+    return rlc::exact(status) || (status == TensionStatus::kDegenerate && torque_exact);
+  }
 };
 
 /// σ_min/σ_max of A′ below which it counts as rank-deficient: ∛eps
@@ -96,8 +132,11 @@ Scalar default_rank_tolerance() noexcept {
   return std::cbrt(Eigen::NumTraits<Scalar>::epsilon());
 }
 
-/// The common interface of the tension solvers (eq. 22 and the bounded ones):
-/// `solve(A′, τ)` is noexcept, allocation-free and returns a TensionResult.
+/// The seam between a joint-space controller and the ropes: a tension solver.
+/// `solve(A′, τ)` is noexcept, allocation-free and returns a TensionResult
+/// (status, tensions within the solver's bounds, achieved torque, residual).
+/// Satisfied by PseudoInverseTensionSolver (eq. 22), BoundedTensionSolver (QP)
+/// and ClosedFormTensionSolver (Pott's improved closed form); ControlLoop takes any.
 template <typename Solver, typename Scalar, int Ropes>
 concept TensionSolver = requires(const Solver& s, const Eigen::Matrix<Scalar, 2, Ropes>& a,
                                  const Eigen::Matrix<Scalar, 2, 1>& tau) {

@@ -62,8 +62,59 @@ struct RowLq {
   }
 };
 
+/// Exact minimiser of Σ (x_i − ref_i)² subject to Σ s_i x_i = target and
+/// lo_i ≤ x_i ≤ hi_i (i < n), with lo_i ≤ ref_i ≤ hi_i: x_i = clamp(ref_i + μ s_i),
+/// μ from the sorted breakpoints of the non-decreasing piecewise-linear
+/// g(μ) = Σ s_i x_i(μ). A target beyond the reachable range gives the nearest end.
+template <typename Scalar, int MaxN>
+void share_along_line(const Scalar* s, const Scalar* ref, const Scalar* lo, const Scalar* hi, int n,
+                      Scalar target, Scalar* x) noexcept {
+  Scalar g0 = 0;
+  for (int i = 0; i < n; ++i) g0 += s[i] * ref[i];
+  // Search μ ≥ 0 on the side of the target (σ flips the problem for μ ≤ 0).
+  const Scalar sigma = target >= g0 ? Scalar(1) : Scalar(-1);
+  const Scalar goal = sigma * (target - g0);
+  Scalar brk[MaxN];
+  int idx[MaxN];
+  int m = 0;
+  Scalar slope = 0;
+  for (int i = 0; i < n; ++i) {
+    const Scalar si = sigma * s[i];
+    if (si == Scalar(0)) continue;
+    const Scalar room = si > Scalar(0) ? hi[i] - ref[i] : lo[i] - ref[i];
+    const Scalar b = room / si;  // ≥ 0: μ at which x_i stops moving
+    if (!(b > Scalar(0))) continue;
+    brk[m] = b;
+    idx[m] = i;
+    ++m;
+    slope += si * si;
+  }
+  for (int c = 1; c < m; ++c)
+    for (int d = c; d > 0 && brk[d] < brk[d - 1]; --d) {
+      std::swap(brk[d], brk[d - 1]);
+      std::swap(idx[d], idx[d - 1]);
+    }
+  Scalar f = 0, mu = 0;
+  bool found = false;
+  for (int c = 0; c < m; ++c) {
+    const Scalar f_at = f + slope * (brk[c] - mu);
+    if (f_at >= goal) {
+      mu += (goal - f) / slope;
+      found = true;
+      break;
+    }
+    f = f_at;
+    mu = brk[c];
+    const Scalar si = s[idx[c]];
+    slope = (c == m - 1) ? Scalar(0) : slope - si * si;
+  }
+  if (!found && m > 0) mu = brk[m - 1];
+  for (int i = 0; i < n; ++i) x[i] = std::clamp(ref[i] + sigma * mu * s[i], lo[i], hi[i]);
+}
+
 /// Bounded minimum-residual tensions: δ with |δ_i| ≤ h_i minimising
-/// ‖A′δ − r‖ and, among those, ‖δ‖. Exact: the closest point of the zonotope
+/// ‖A′δ − r‖ and, among those, ‖δ − ρ‖ (ρ: the reference T_ref − T_m, zero if
+/// not given; |ρ_i| ≤ h_i). Exact: the closest point of the zonotope
 /// Σ[−h_i,h_i]a_i to r is found edge by edge (generators sorted by angle give the
 /// vertex chain); the ropes whose columns are parallel to that edge then share
 /// the edge coordinate with minimum norm (a 1-D clamp problem, solved exactly).
@@ -74,7 +125,8 @@ template <typename Scalar, int Ropes>
 bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
                            const Eigen::Matrix<Scalar, Ropes, 1>& h,
                            const Eigen::Matrix<Scalar, 2, 1>& r,
-                           Eigen::Matrix<Scalar, Ropes, 1>& delta) noexcept {
+                           Eigen::Matrix<Scalar, Ropes, 1>& delta,
+                           const Eigen::Matrix<Scalar, Ropes, 1>* rho = nullptr) noexcept {
   using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
   const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
   delta.setZero();
@@ -129,7 +181,7 @@ bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
       best_edge = e;
       best_t = t;
     }
-    if (!(cross2<Scalar>(w, rv) > Scalar(0))) inside = false;
+    if (ww > Scalar(0) && !(cross2<Scalar>(w, rv) > Scalar(0))) inside = false;
     v += w;
   }
 
@@ -147,13 +199,13 @@ bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
       coef[i] = lower ? -h[i] + Scalar(2) * h[i] * best_t : h[i] - Scalar(2) * h[i] * best_t;
   }
 
-  // Ropes parallel to the edge share its coordinate S with minimum norm:
-  // ε_i = clamp(μ s_i, ±h_i), Σ s_i ε_i = S.
+  // Ropes parallel to the edge share its coordinate S closest to the
+  // reference: min Σ(ε_i − sign_i ρ_i)², Σ s_i ε_i = S, |ε_i| ≤ h_i.
   const int ke = order[k_edge];
   const Vec2 dir = g.col(ke) / g.col(ke).norm();
   const Scalar par_tol = Scalar(1000) * eps;
   int cls[Ropes];
-  Scalar s[Ropes], brk[Ropes];
+  Scalar s[Ropes], ref[Ropes], lo[Ropes], hi[Ropes], x[Ropes];
   int nc = 0;
   Scalar total = 0;
   for (int k = 0; k < count; ++k) {
@@ -163,43 +215,15 @@ bool zonotope_min_residual(const Eigen::Matrix<Scalar, 2, Ropes>& a,
       cls[nc] = i;
       s[nc] = g.col(i).dot(dir);
       total += s[nc] * coef[i];
-      brk[nc] = h[i] / std::abs(s[nc]);
+      lo[nc] = -h[i];
+      hi[nc] = h[i];
+      ref[nc] = rho ? std::clamp(sign[i] * (*rho)[i], -h[i], h[i]) : Scalar(0);
       ++nc;
     }
   }
   if (nc > 1) {
-    // f(μ) = Σ s_i clamp(μ s_i, ±h_i) is odd and non-decreasing; solve f(μ) = |S|.
-    int idx[Ropes];
-    for (int c = 0; c < nc; ++c) idx[c] = c;
-    // Insertion sort by breakpoint (nc ≤ Ropes). A plain loop: GCC 12 -O2 with
-    // ASan reports a false -Warray-bounds inside std::sort here.
-    for (int c = 1; c < nc; ++c)
-      for (int d = c; d > 0 && brk[idx[d]] < brk[idx[d - 1]]; --d) std::swap(idx[d], idx[d - 1]);
-    const Scalar target = std::abs(total);
-    Scalar slope = 0;
-    for (int c = 0; c < nc; ++c) slope += s[c] * s[c];
-    Scalar f = 0, mu = 0;
-    int free_left = nc;
-    bool found = false;
-    for (int c = 0; c < nc; ++c) {
-      const Scalar b = brk[idx[c]];
-      const Scalar f_at = f + slope * (b - mu);
-      if (f_at >= target) {
-        mu += (target - f) / slope;
-        found = true;
-        break;
-      }
-      f = f_at;
-      mu = b;
-      const Scalar sc = s[idx[c]];
-      slope = (--free_left == 0) ? Scalar(0) : slope - sc * sc;
-    }
-    if (!found) mu = brk[idx[nc - 1]];
-    if (total < Scalar(0)) mu = -mu;
-    for (int c = 0; c < nc; ++c) {
-      const int i = cls[c];
-      coef[i] = std::clamp(mu * s[c], -h[i], h[i]);
-    }
+    share_along_line<Scalar, Ropes>(s, ref, lo, hi, nc, total, x);
+    for (int c = 0; c < nc; ++c) coef[cls[c]] = x[c];
   }
   for (int i = 0; i < Ropes; ++i) delta[i] = sign[i] * coef[i];
   // Only a full-rank polygon has an interior.

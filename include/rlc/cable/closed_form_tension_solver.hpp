@@ -1,0 +1,152 @@
+// Pott's improved closed-form tension distribution (A. Pott, "An improved
+// force distribution algorithm for over-constrained cable-driven parallel
+// robots", Computational Kinematics 2014), with the reference T_ref of
+// TensionLimits in place of the paper's midpoint:
+//
+//   1. T = T_ref + A′_F⁺ (τ − A′T_fixed − A′_F T_ref,F) over the free ropes F
+//      (eq. 22 about T_ref);
+//   2. if every free T_i lies in its bounds: done (A′T = τ exactly);
+//   3. else fix the rope with the largest bound violation (N; ties: the smaller
+//      index) at the bound it violates and repeat with one rope fewer;
+//   4. refuse (kRefused) when fewer than two free ropes remain or the free
+//      columns lose rank.
+// Non-iterative in the sense that matters: at most R − 1 pseudo-inverse
+// solves, never a release: ≤ R − 2 ropes fixed when it answers, R − 1 when it
+// refuses (reported as `iterations`). It never releases a rope, so it can refuse where
+// BoundedTensionSolver succeeds, and its exact answers are generally not the
+// QP optimum min ‖T − T_ref‖ (they are when no rope reaches a bound).
+// noexcept and allocation-free.
+#pragma once
+
+#include "rlc/cable/bounded_tension_solver.hpp"
+#include "rlc/cable/tension_result.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+
+namespace rlc {
+
+template <typename Scalar, int Ropes = 6>
+class ClosedFormTensionSolver {
+ public:
+  using Matrix = Eigen::Matrix<Scalar, 2, Ropes>;
+  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
+  using VectorR = Eigen::Matrix<Scalar, Ropes, 1>;
+  using Limits = TensionLimits<Scalar, Ropes>;
+  using Result = TensionResult<Scalar, Ropes>;
+
+  /// Default: every rope in [10 N, 400 N], T_ref the midpoint (Pott's choice).
+  ClosedFormTensionSolver() : ClosedFormTensionSolver(Limits::common()) {}
+
+  /// `rank_tolerance`: l22/l11 of the free columns' LQ factor below which
+  /// they count as rank 1 (default 64·R·eps, as BoundedTensionSolver).
+  explicit ClosedFormTensionSolver(const Limits& limits,
+                                   Scalar rank_tolerance = Scalar(64 * Ropes) *
+                                                           Eigen::NumTraits<Scalar>::epsilon())
+      : limits_(limits), rank_tolerance_(rank_tolerance) {
+    limits_.validate();
+    require_in_range("closed_form_tension_solver.rank_tolerance", rank_tolerance, Scalar(0),
+                     Scalar(1));
+    ref_ = limits_.reference();
+  }
+
+  const Limits& limits() const noexcept { return limits_; }
+
+  /// kOk / kAtBound: A′T = τ to round-off. kRefused: the method gave up (τ
+  /// may still be feasible), tensions of the last step clamped into bounds.
+  /// kDegenerate: rank(A′) < 2 from the start, T = T_ref. kInvalidInput:
+  /// NaN/Inf → every tension at T_min. Tensions always within bounds.
+  [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
+    Result res;
+    if (!a.allFinite() || !tau_nm.allFinite()) {
+      res.tensions_n = limits_.min_n;
+      res.status = TensionStatus::kInvalidInput;
+      res.residual_nm = std::numeric_limits<Scalar>::infinity();
+      return res;
+    }
+    const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
+    Scalar scale = tau_nm.cwiseAbs().sum();
+    for (int i = 0; i < Ropes; ++i) scale += a.col(i).cwiseAbs().sum() * limits_.max_n[i];
+    const Scalar tol = Scalar(8 * Ropes) * eps * scale;
+    const Scalar tol_n = Scalar(8 * Ropes) * eps * limits_.max_n.maxCoeff();
+
+    bool is_free[Ropes];
+    int free_count = 0;
+    VectorR t = ref_;
+    for (int i = 0; i < Ropes; ++i) {
+      is_free[i] = limits_.max_n[i] > limits_.min_n[i];  // pinned ropes stay at T_ref
+      free_count += is_free[i];
+    }
+    Vector2 rhs = tau_nm - a * ref_;  // τ − A′T for the fixed ropes, about T_ref for the free
+    int fixed = 0;
+    bool first = true;
+    while (true) {
+      const detail::MaskedLq<Scalar, Ropes> lq(a, is_free, rank_tolerance_);
+      if (free_count < 2 || !lq.full_rank) {
+        const TensionStatus s = first ? TensionStatus::kDegenerate : TensionStatus::kRefused;
+        finish(a, tau_nm, t, s, fixed, res);
+        res.torque_exact = s == TensionStatus::kDegenerate && res.residual_nm <= tol;
+        return res;
+      }
+      first = false;
+      const Vector2 y = lq.whiten(rhs[0], rhs[1]);
+      int worst = -1;
+      Scalar worst_excess = tol_n;
+      Scalar worst_bound = 0;
+      for (int i = 0; i < Ropes; ++i) {
+        if (!is_free[i]) continue;
+        t[i] = ref_[i] + lq.whiten(a(0, i), a(1, i)).dot(y);
+        if (t[i] - limits_.max_n[i] > worst_excess) {
+          worst_excess = t[i] - limits_.max_n[i];
+          worst = i;
+          worst_bound = limits_.max_n[i];
+        } else if (limits_.min_n[i] - t[i] > worst_excess) {
+          worst_excess = limits_.min_n[i] - t[i];
+          worst = i;
+          worst_bound = limits_.min_n[i];
+        }
+      }
+      if (worst < 0) break;
+      // Fix the worst rope at its bound; the others absorb its torque.
+      t[worst] = worst_bound;
+      is_free[worst] = false;
+      --free_count;
+      ++fixed;
+      rhs -= a.col(worst) * (worst_bound - ref_[worst]);
+    }
+    finish(a, tau_nm, t, TensionStatus::kOk, fixed, res);
+    bool at_bound = false;
+    for (int i = 0; i < Ropes; ++i)
+      at_bound = at_bound ||
+                 !(res.tensions_n[i] > limits_.min_n[i] && res.tensions_n[i] < limits_.max_n[i]);
+    if (at_bound) res.status = TensionStatus::kAtBound;
+    res.torque_exact = true;
+    if (!(res.residual_nm <= tol)) {  // defensive: round-off on a nearly singular step
+      res.status = TensionStatus::kRefused;
+      res.torque_exact = false;
+    }
+    return res;
+  }
+
+ private:
+  void finish(const Matrix& a, const Vector2& tau_nm, const VectorR& t, TensionStatus status,
+              int fixed, Result& res) const noexcept {
+    res.tensions_n = t.cwiseMax(limits_.min_n).cwiseMin(limits_.max_n);
+    res.status = status;
+    res.achieved_torque_nm = a * res.tensions_n;
+    res.residual_nm = (res.achieved_torque_nm - tau_nm).norm();
+    res.iterations = fixed;
+    res.torque_exact = false;
+  }
+
+  Limits limits_;
+  Scalar rank_tolerance_;
+  VectorR ref_;
+};
+
+static_assert(TensionSolver<ClosedFormTensionSolver<double>, double, 6>);
+static_assert(TensionSolver<ClosedFormTensionSolver<float>, float, 6>);
+
+}  // namespace rlc
