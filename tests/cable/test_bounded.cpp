@@ -240,3 +240,70 @@ TYPED_TEST(BoundedTyped, RealTimeCallsDoNotAllocate) {
 }
 
 }  // namespace
+
+namespace {
+
+// Per-rope reference tensions and a pinned rope (T_min = T_max): the optimum
+// of min ‖T − T_ref‖ against the enumeration oracle (measured from the same
+// T_ref); the pinned rope never moves; τ = A′T_ref gives T = T_ref.
+TEST(Bounded, PerRopeReferenceAndPinnedRopeMatchTheOracle) {
+  const auto g = rlc::RopeGeometry<double>::default_for(0.429, 0.431, 0.93);
+  rlc::TensionLimits<double> lim;
+  lim.min_n << 10, 10, 80, 10, 20, 10;
+  lim.max_n << 400, 400, 80, 350, 400, 400;  // rope 2 pinned at 80 N
+  lim.reference_n = Eigen::Matrix<double, 6, 1>::Zero();
+  *lim.reference_n << 50, 30, 80, 45, 20, 60;  // rope 4: T_ref on its lower bound
+  const BoundedTensionSolver<double> solver(lim);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int exact = 0, infeasible = 0;
+  for (int k = 0; k < 150; ++k) {
+    const Eigen::Vector2d q(0.35 * u(rng), 0.5 + 0.5 * u(rng));
+    const auto a = rlc::structure_matrix(g, q);
+    const Eigen::Vector2d tau(130 * u(rng), 60 * u(rng));
+    const auto res = solver.solve(a, tau);
+    EXPECT_EQ(res.tensions_n[2], 80.0) << k;
+    ASSERT_GE((res.tensions_n - lim.min_n).minCoeff(), 0.0);
+    ASSERT_GE((lim.max_n - res.tensions_n).minCoeff(), 0.0);
+    const auto ref = lim.reference();
+    const auto o =
+        rlc::test::enumerate_oracle<double, 6>(a, tau, lim.min_n, lim.max_n, 1e-13, &ref);
+    if (o.residual_nm < 1e-10) {
+      ++exact;
+      EXPECT_TRUE(res.exact()) << k;
+      EXPECT_EQ(res.status, TensionStatus::kAtBound) << k;  // the pinned rope sits on its bound
+      EXPECT_LE(res.residual_nm, 1e-9) << k;
+      EXPECT_LE((res.tensions_n - ref).squaredNorm(), o.distance_sq * (1 + 1e-9) + 1e-9) << k;
+    } else if (o.residual_nm > 1e-6) {
+      ++infeasible;
+      EXPECT_EQ(res.status, TensionStatus::kInfeasible) << k;
+      EXPECT_LE(res.residual_nm, o.residual_nm + 1e-8) << k;
+    }
+    // The reference torque is met by the reference tensions.
+    const auto at_ref = solver.solve(a, a * ref);
+    EXPECT_TRUE(at_ref.exact());
+    EXPECT_LE((at_ref.tensions_n - ref).cwiseAbs().maxCoeff(), 1e-9) << k;
+  }
+  EXPECT_GT(exact, 50);
+  EXPECT_GT(infeasible, 15);
+}
+
+// Nearly rank-1 A′ with τ reachable: exact (no preload fallback in the loop).
+TEST(Bounded, DegenerateButReachableIsExact) {
+  const BoundedTensionSolver<double> solver;
+  Eigen::Matrix<double, 2, 6> a;
+  a << 0.2, 0.4, -0.2, -0.4, 0.7, -0.7, 0, 0, 0, 0, 0, 0;  // knee row zero: rank 1
+  const auto mid = solver.limits().mid_n();
+  Eigen::Matrix<double, 6, 1> t = mid;
+  t[1] = 300;
+  const auto res = solver.solve(a, a * t);
+  EXPECT_EQ(res.status, TensionStatus::kDegenerate);
+  EXPECT_TRUE(res.exact());
+  EXPECT_LE(res.residual_nm, 1e-12);
+  const auto out = solver.solve(a, Eigen::Vector2d(0, 1));  // knee torque unreachable
+  EXPECT_EQ(out.status, TensionStatus::kDegenerate);
+  EXPECT_FALSE(out.exact());
+  EXPECT_NEAR(out.residual_nm, 1.0, 1e-12);
+}
+
+}  // namespace

@@ -85,7 +85,7 @@ TYPED_TEST(ClosedFormTyped, ReferenceAndPinnedRope) {
   const auto g = rlc::RopeGeometry<S>::default_for(S(0.429), S(0.431), S(0.93));
   rlc::TensionLimits<S> lim;
   lim.min_n[2] = lim.max_n[2] = S(80);  // pinned
-  lim.reference_n = Eigen::Matrix<S, 6, 1>();
+  lim.reference_n = Eigen::Matrix<S, 6, 1>::Zero();
   *lim.reference_n << S(40), S(50), S(80), S(60), S(30), S(35);
   const ClosedFormTensionSolver<S> cf(lim);
   const rlc::BoundedTensionSolver<S> qp(lim);
