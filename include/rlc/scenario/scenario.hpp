@@ -121,7 +121,11 @@ struct DisturbanceScenario {
 };
 
 /// [ropes]: the default six-rope layout scaled to the patient
-/// (RopeGeometry::default_for) or six explicit ropes; tension bounds.
+/// (RopeGeometry::default_for) or six explicit ropes; tension bounds and the
+/// reference tension T_ref (tension_ref_n; left out: the midpoint).
+/// The default scenario's reference rope tension (N), see builtin_default().
+inline constexpr double kPatientReferenceTensionN = 50.0;
+
 struct RopesScenario {
   RopeGeometrySource geometry{RopeGeometrySource::kDefault};
   std::optional<double> hip_height_m{};  ///< default layout; unset: 0.530 × height
@@ -270,6 +274,10 @@ struct Scenario {
   static Scenario builtin_default() {
     Scenario s;
     s.description = "Built-in default (DESIGN.md section 5): tuned RLC vs matched PD";
+    // T_ref = 50 N per rope: 40 N above the 10 N preload, so the PLC's force
+    // loop can undershoot without slackening a rope, and ~300 N of total
+    // co-contraction instead of the midpoint's ~1.2 kN on the patient's leg.
+    s.ropes.tension.reference_n = Eigen::Matrix<double, 6, 1>::Constant(kPatientReferenceTensionN);
     return s;
   }
 
@@ -505,7 +513,8 @@ struct Scenario {
             "must be thigh or shank");
     (void)rope_geometry();
     detail::relay_config_error({{"tension_limits.min_n", "ropes.tension_min_n"},
-                                {"tension_limits.max_n", "ropes.tension_max_n"}},
+                                {"tension_limits.max_n", "ropes.tension_max_n"},
+                                {"tension_limits.reference_n", "ropes.tension_ref_n"}},
                                [&] { ropes.tension.validate(); });
   }
 
@@ -518,6 +527,7 @@ struct Scenario {
          {"supervisor.period_s", "simulation.dt_s"},
          {"tension_limits.min_n", "ropes.tension_min_n"},
          {"tension_limits.max_n", "ropes.tension_max_n"},
+         {"tension_limits.reference_n", "ropes.tension_ref_n"},
          {"supervisor.trajectory.joint", "trajectory.joint"},
          {"supervisor.", "safety."}},
         [&] {
@@ -534,7 +544,8 @@ struct Scenario {
     detail::relay_config_error({{"loop.dt_s", "simulation.dt_s"},
                                 {"loop.speed_factor", "trajectory.speed_factor"},
                                 {"tension_limits.min_n", "ropes.tension_min_n"},
-                                {"tension_limits.max_n", "ropes.tension_max_n"}},
+                                {"tension_limits.max_n", "ropes.tension_max_n"},
+                                {"tension_limits.reference_n", "ropes.tension_ref_n"}},
                                [&] { control_loop_config().validate(); });
   }
 

@@ -607,7 +607,7 @@ inline void read_tension(const Table& t, std::string_view key, Eigen::Matrix<dou
 inline void read_ropes(const Table& root, Scenario& s) {
   const auto t = root.table(
       "ropes", {"geometry", "hip_height_m", "frame_length_m", "frame_width_m", "frame_height_m",
-                "min_rope_length_m", "tension_min_n", "tension_max_n", "rope"});
+                "min_rope_length_m", "tension_min_n", "tension_max_n", "tension_ref_n", "rope"});
   if (!t) return;
   auto& d = s.ropes;
   t->choice_required(
@@ -650,6 +650,11 @@ inline void read_ropes(const Table& root, Scenario& s) {
   t->number("min_rope_length_m", d.min_rope_length_m);
   read_tension(*t, "tension_min_n", d.tension.min_n);
   read_tension(*t, "tension_max_n", d.tension.max_n);
+  if (t->get("tension_ref_n")) {
+    Eigen::Matrix<double, 6, 1> ref = d.tension.mid_n();
+    read_tension(*t, "tension_ref_n", ref);
+    d.tension.reference_n = ref;
+  }
 }
 
 inline void read_safety(const Table& root, Scenario& s) {
@@ -1036,6 +1041,9 @@ inline std::string to_toml(const Scenario& s) {
   };
   w.key("tension_min_n", bound(r.tension.min_n), "N, one number or 6");
   w.key("tension_max_n", bound(r.tension.max_n), "N, one number or 6");
+  if (r.tension.reference_n)
+    w.key("tension_ref_n", bound(*r.tension.reference_n),
+          "N, reference tension T_ref; left out = (min + max)/2");
   if (r.geometry == RopeGeometrySource::kExplicit) {
     for (const auto& rope : r.ropes) {
       w.array_table("ropes.rope");
