@@ -4,13 +4,10 @@ rlc_add_test(test_cable
           test_feasibility.cpp
   LABELS cable)
 
-# The full 100 000-problem oracle comparison, built with optimisation even in
-# Debug so it stays within a few seconds.
+# The full 100 000-problem oracle comparison, the near-edge grid (≈ 0.5 M
+# solves) and the closed-form solver against the oracle, built with
+# optimisation even in Debug so they stay within a few seconds.
 rlc_add_test(test_cable_oracle SOURCES test_oracle.cpp LABELS cable)
 target_compile_options(test_cable_oracle PRIVATE -O2)
-# GCC 12's SLP vectoriser folds the double→float→double round trip of Eigen
-# casts of 6-vectors at -O2 (the float oracle comparison rounds its data that
-# way); keep it off for this test executable.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(test_cable_oracle PRIVATE -fno-tree-slp-vectorize)
-endif()
+rlc_add_test(test_cable_grid SOURCES test_grid.cpp test_closed_form.cpp LABELS cable)
+target_compile_options(test_cable_grid PRIVATE -O2)
