@@ -98,7 +98,13 @@ TEST(PatientSweep, RlcBeatsPdTenfoldForEveryPatientWithOneSetOfGains) {
 
 TEST(RopeTensions, DefaultScenarioIsFeasibleWithinBoundsAndExact) {
   const json s = load(kRuns + "/ropes.json");
-  ASSERT_EQ(s.size(), 8u) << s.dump();  // exactly the documented keys
+  ASSERT_EQ(s.size(), 12u) << s.dump();  // exactly the documented keys
+  EXPECT_EQ(s["solver"].get<std::string>(), "bounded");
+  EXPECT_EQ(s["other_solver"]["solver"].get<std::string>(), "closed_form");
+  // The built-in default's reference tension (50 N, README "Ropes"), every rope.
+  ASSERT_EQ(s["t_ref_n"].size(), 6u);
+  for (const auto& t : s["t_ref_n"]) EXPECT_DOUBLE_EQ(t.get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(s["not_exact_share"].get<double>(), 0.0);
   EXPECT_TRUE(s["feasible"].get<bool>());
   EXPECT_DOUBLE_EQ(s["t_min_n"].get<double>(), 10.0);
   EXPECT_DOUBLE_EQ(s["t_max_n"].get<double>(), 400.0);

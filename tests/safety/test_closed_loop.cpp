@@ -192,7 +192,7 @@ std::vector<double> speed_change_run(Controller& c, const rlc::GaitSpeedRamp<dou
   bool at_target_since_cycle_start = false;
   while (bench.clock().cycle() < before + after) {
     if (bench.clock().cycle() >= before) {
-      local.set_target(0.8);
+      EXPECT_EQ(local.set_target(0.8), rlc::ClockStatus::kOk);
       EXPECT_EQ(local.advance(bench.clock(), bench.dt()), rlc::ClockStatus::kOk);
     }
     const auto s = bench.step<double>(c);

@@ -13,6 +13,7 @@
 
 #include <rlc/cable/cable.hpp>
 #include <rlc/control/control.hpp>
+#include <rlc/learning/learned_profile.hpp>
 #include <rlc/loop/loop.hpp>
 #include <rlc/safety/safety.hpp>
 #include <rlc/trajectory/trajectory.hpp>

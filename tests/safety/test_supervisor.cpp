@@ -276,12 +276,12 @@ TYPED_TEST(SupervisorTyped, EveryPerJointLimitUsesItsOwnJointsLimit) {
       }
       {  // the mirror case: the same value on the tighter joint latches, naming it
         Sup<S> s(cs.config);
-        EXPECT_EQ(apply_between(s, kind, tight), rlc::SafetyVerdict::kSafe)
+        EXPECT_EQ(apply_between(s, kind, tight), rlc::SafetyVerdict::kLatched)
             << "kind " << int(kind) << ", tight joint " << tight;
         EXPECT_EQ(s.fault().reason, cs.reason) << s.fault().message();
         EXPECT_EQ(s.fault().index, tight) << s.fault().message();
         EXPECT_NEAR(double(s.fault().limit), double(cs.tight_limit), 1e-5) << s.fault().message();
-        EXPECT_EQ(s.check_feedback(sample<S>(s.next_sequence() - 1)), rlc::SafetyVerdict::kSafe);
+        EXPECT_EQ(s.check_feedback(sample<S>(s.next_sequence() - 1)), rlc::SafetyVerdict::kLatched);
       }
     }
   }
@@ -310,7 +310,7 @@ TYPED_TEST(SupervisorTyped, EveryPerRopeTensionLimitUsesItsOwnRopesLimit) {
       t = T::Constant(S(100));
       t[tight] = between;
       Sup<S> bad(c);
-      EXPECT_EQ(bad.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kSafe)
+      EXPECT_EQ(bad.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kLatched)
           << "rope " << tight;
       EXPECT_EQ(bad.fault().reason, rlc::FaultReason::kTensionLimit);
       EXPECT_EQ(bad.fault().index, tight);

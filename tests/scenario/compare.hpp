@@ -142,6 +142,7 @@ inline void same(const TensionLimits<double, 6>& a, const TensionLimits<double, 
                  const std::string& w) {
   same(a.min_n, b.min_n, w + ".min_n");
   same(a.max_n, b.max_n, w + ".max_n");
+  same(a.reference(), b.reference(), w + ".reference");
 }
 
 inline void same(const SupervisorConfig<double, 2, 6>& a, const SupervisorConfig<double, 2, 6>& b,

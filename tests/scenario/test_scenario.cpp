@@ -169,7 +169,9 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   same(s.rope_geometry(),
        RopeGeometry<double, 6>::default_for(leg.thigh.length_m, leg.shank.length_m, 0.530 * 1.75),
        "ropes");
-  same(s.tension_limits(), TensionLimits<double, 6>{}, "tension");
+  TensionLimits<double, 6> tension;  // [10, 400] N about the documented T_ref = 50 N (README)
+  tension.reference_n = Eigen::Matrix<double, 6, 1>::Constant(50.0);
+  same(s.tension_limits(), tension, "tension");
   EXPECT_EQ(s.transport.kind, TransportKind::kStub);
   same(s.s7_transport_config(), S7TransportConfig{}, "s7");
   same(s.supervisor_config(), presets::leg_supervisor<double>(), "supervisor");

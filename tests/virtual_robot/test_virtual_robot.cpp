@@ -118,7 +118,7 @@ struct TcpLoop {
 /// [safety] table (Scenario::supervisor_config()).
 struct SupervisedTcpLoop {
   using Scenario = LoopScenario<double>;
-  using Supervisor = LoopSafetySupervisor<Scenario::Controller>;
+  using Supervisor = LoopSafetySupervisor<double>;
   using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, LockstepTransport, Supervisor>;
 
   explicit SupervisedTcpLoop(std::uint16_t port)
@@ -129,7 +129,7 @@ struct SupervisedTcpLoop {
         lockstep{s7},
         supervisor_config(rlc::Scenario::builtin_default().supervisor_config()),
         loop(controller, solver, lockstep, geometry, TcpLoop::loop_config(),
-             Supervisor(controller, supervisor_config)) {}
+             Supervisor(controller.trajectory(), supervisor_config)) {}
 
   Scenario::Gait gait;
   RopeGeometry<double, 6> geometry;

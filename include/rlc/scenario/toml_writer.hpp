@@ -190,7 +190,7 @@ inline std::string to_toml(const Scenario& s) {
   const auto& c = s.controller;
   const auto& g = c.rlc;
   w.table("controller");
-  w.key("type", "\"" + c.type + "\"", "rlc | pd: the controller of a single-controller run");
+  w.key("type", "\"" + c.type + "\"", "rlc | pd | computed_torque (scenario/controllers.hpp)");
   w.table("controller.rlc", "eq. (19); every field explicit");
   w.key("lambda", toml_array(g.lambda), "Lambda, 1/s");
   w.key("kp", toml_array(g.kp), "K_p, N m/rad");
@@ -268,9 +268,9 @@ inline std::string to_toml(const Scenario& s) {
   };
   w.key("tension_min_n", bound(r.tension.min_n), "N, one number or 6");
   w.key("tension_max_n", bound(r.tension.max_n), "N, one number or 6");
-  if (r.tension.reference_n)
-    w.key("tension_ref_n", bound(*r.tension.reference_n),
-          "N, reference tension T_ref; left out = (min + max)/2");
+  // Always explicit: a key left out takes the built-in default's 50 N, not the midpoint.
+  w.key("tension_ref_n", bound(r.tension.reference()),
+        "N, reference tension T_ref (paper: (min + max)/2)");
   if (r.geometry == RopeGeometrySource::kExplicit) {
     for (const auto& rope : r.ropes) {
       w.array_table("ropes.rope");
