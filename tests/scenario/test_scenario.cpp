@@ -174,7 +174,9 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   same(s.tension_limits(), tension, "tension");
   EXPECT_EQ(s.transport.kind, TransportKind::kStub);
   same(s.s7_transport_config(), S7TransportConfig{}, "s7");
-  same(s.supervisor_config(), presets::leg_supervisor<double>(), "supervisor");
+  auto supervisor = presets::leg_supervisor<double>();
+  supervisor.tension = tension;  // the scenario's ropes are the supervisor's tension bounds
+  same(s.supervisor_config(), supervisor, "supervisor");
   same(s.control_loop_config(), ControlLoopConfig<double>{}, "loop");
   // And the whole scenario equals the built-in one.
   same(s, Scenario::builtin_default(), "default.toml");
