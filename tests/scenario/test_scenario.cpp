@@ -177,7 +177,9 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   auto supervisor = presets::leg_supervisor<double>();
   supervisor.tension = tension;  // the scenario's ropes are the supervisor's tension bounds
   same(s.supervisor_config(), supervisor, "supervisor");
-  same(s.control_loop_config(), ControlLoopConfig<double>{}, "loop");
+  ControlLoopConfig<double> loop;
+  loop.tension_limits = tension;  // the loop's bounds are the scenario's ropes too
+  same(s.control_loop_config(), loop, "loop");
   // And the whole scenario equals the built-in one.
   same(s, Scenario::builtin_default(), "default.toml");
 }
