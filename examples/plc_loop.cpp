@@ -7,8 +7,8 @@
 // Exit code 0; 1 when some period needed the safe output (one line on stderr
 // with the time, cycle and status of the first) or the connect failed; 2 for
 // bad flags or a refused scenario. Patient, gait, controller (controller.type: rlc,
-// pd or computed_torque — scenario/controllers.hpp), disturbance, ropes, tension bounds, transport and dt come from one
-// scenario (--scenario FILE, or the built-in default); the flags override it
+// pd or computed_torque — scenario/controllers.hpp), disturbance, ropes, tension bounds, transport
+// and dt come from one scenario (--scenario FILE, or the built-in default); the flags override it
 // (a scenario with transport.kind = "plc" runs the real PLC without --plc).
 #include <rlc/cable/cable.hpp>
 #include <rlc/loop/loop.hpp>

@@ -36,9 +36,9 @@ FourierSeries<Scalar, 8> paper_knee_deg() {
 template <typename Scalar>
 JointTrajectory<Scalar, 2, 8> paper_gait() {
   const Scalar k = deg_to_rad(Scalar(1));
-  return JointTrajectory<Scalar, 2, 8>({paper_hip_deg<Scalar>().scaled(k),
-                                        paper_knee_deg<Scalar>().scaled(k)},
-                                       kPaperOmegaRadS<Scalar>);
+  return JointTrajectory<Scalar, 2, 8>(
+      {paper_hip_deg<Scalar>().scaled(k), paper_knee_deg<Scalar>().scaled(k)},
+      kPaperOmegaRadS<Scalar>);
 }
 
 }  // namespace rlc::presets

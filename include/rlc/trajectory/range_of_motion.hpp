@@ -37,9 +37,9 @@ struct RangeViolation {
 template <typename Scalar>
 struct RangeCheck {
   bool within{true};
-  RangeViolation<Scalar> first;   ///< earliest violation in phase (valid if !within)
-  RangeViolation<Scalar> worst;   ///< largest excess over a limit (valid if !within)
-  Scalar min_margin_rad{0};       ///< smallest distance to a limit; negative when outside
+  RangeViolation<Scalar> first;  ///< earliest violation in phase (valid if !within)
+  RangeViolation<Scalar> worst;  ///< largest excess over a limit (valid if !within)
+  Scalar min_margin_rad{0};      ///< smallest distance to a limit; negative when outside
 };
 
 /// Samples one period at `samples` evenly spaced phases and reports whether
