@@ -158,18 +158,11 @@ class BoundedTensionSolver {
   /// returned tensions always satisfy T_min ≤ T ≤ T_max; `iterations` counts
   /// active-set steps (≤ kIterationBound).
   [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
+    if (!a.allFinite() || !tau_nm.allFinite()) return detail::invalid_input_result(limits_);
     Result res;
-    if (!a.allFinite() || !tau_nm.allFinite()) {
-      res.tensions_n = limits_.min_n;
-      res.status = TensionStatus::kInvalidInput;
-      res.residual_nm = std::numeric_limits<Scalar>::infinity();
-      return res;
-    }
-    const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
-    Scalar scale = tau_nm.cwiseAbs().sum();
-    for (int i = 0; i < Ropes; ++i) scale += a.col(i).cwiseAbs().sum() * limits_.max_n[i];
-    const Scalar tol = Scalar(8 * Ropes) * eps * scale;  // torque round-off (N·m)
-    const Scalar tol_n = Scalar(8 * Ropes) * eps * limits_.max_n.maxCoeff();  // tension (N)
+    const auto tolerance = detail::solve_tolerance(a, tau_nm, limits_.max_n);
+    const Scalar tol = tolerance.torque_nm;
+    const Scalar tol_n = tolerance.tension_n;
     const Vector2 r = tau_nm - a * ref_;
 
     bool is_free[Ropes];

@@ -59,18 +59,11 @@ class ClosedFormTensionSolver {
   /// kDegenerate: rank(A′) < 2 from the start, T = T_ref. kInvalidInput:
   /// NaN/Inf → every tension at T_min. Tensions always within bounds.
   [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
+    if (!a.allFinite() || !tau_nm.allFinite()) return detail::invalid_input_result(limits_);
     Result res;
-    if (!a.allFinite() || !tau_nm.allFinite()) {
-      res.tensions_n = limits_.min_n;
-      res.status = TensionStatus::kInvalidInput;
-      res.residual_nm = std::numeric_limits<Scalar>::infinity();
-      return res;
-    }
-    const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
-    Scalar scale = tau_nm.cwiseAbs().sum();
-    for (int i = 0; i < Ropes; ++i) scale += a.col(i).cwiseAbs().sum() * limits_.max_n[i];
-    const Scalar tol = Scalar(8 * Ropes) * eps * scale;
-    const Scalar tol_n = Scalar(8 * Ropes) * eps * limits_.max_n.maxCoeff();
+    const auto tolerance = detail::solve_tolerance(a, tau_nm, limits_.max_n);
+    const Scalar tol = tolerance.torque_nm;
+    const Scalar tol_n = tolerance.tension_n;
 
     bool is_free[Ropes];
     int free_count = 0;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -124,6 +125,36 @@ struct TensionResult {
     return rlc::exact(status) || (status == TensionStatus::kDegenerate && torque_exact);
   }
 };
+
+namespace detail {
+/// What every solver answers to NaN/Inf in A′ or τ: every rope at T_min.
+template <typename Scalar, int Ropes>
+[[nodiscard]] TensionResult<Scalar, Ropes> invalid_input_result(
+    const TensionLimits<Scalar, Ropes>& limits) noexcept {
+  TensionResult<Scalar, Ropes> res;
+  res.tensions_n = limits.min_n;
+  res.status = TensionStatus::kInvalidInput;
+  res.residual_nm = std::numeric_limits<Scalar>::infinity();
+  return res;
+}
+
+/// Round-off tolerances of one solve, from the size of the problem's terms.
+template <typename Scalar>
+struct SolveTolerance {
+  Scalar torque_nm;  ///< on ‖A′T − τ‖
+  Scalar tension_n;  ///< on a tension against its bound
+};
+
+template <typename Scalar, int Ropes>
+[[nodiscard]] SolveTolerance<Scalar> solve_tolerance(
+    const Eigen::Matrix<Scalar, 2, Ropes>& a, const Eigen::Matrix<Scalar, 2, 1>& tau_nm,
+    const Eigen::Matrix<Scalar, Ropes, 1>& max_n) noexcept {
+  const Scalar eps = Eigen::NumTraits<Scalar>::epsilon();
+  Scalar scale = tau_nm.cwiseAbs().sum();
+  for (int i = 0; i < Ropes; ++i) scale += a.col(i).cwiseAbs().sum() * max_n[i];
+  return {Scalar(8 * Ropes) * eps * scale, Scalar(8 * Ropes) * eps * max_n.maxCoeff()};
+}
+}  // namespace detail
 
 /// σ_min/σ_max of A′ below which it counts as rank-deficient: ∛eps
 /// (6e-6 in double, 5e-3 in float).

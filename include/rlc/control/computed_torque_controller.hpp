@@ -107,16 +107,8 @@ class ComputedTorqueController {
     }
     const Vector accel_rad_s2 =
         desired.acceleration - gains_.kp_per_s2.cwiseProduct(e) - gains_.kd_per_s.cwiseProduct(de);
-    Vector tau = model_.inverse_dynamics(in.position_rad, in.velocity_rad_s, accel_rad_s2);
-    if (!tau.allFinite()) {
-      out.status = ControlStatus::kInvalidInput;
-      return out;
-    }
-    const bool any_saturated =
-        detail::saturate_torque<Scalar, Dof>(tau, gains_.tau_max_nm, out.saturated);
-    out.torque_nm = tau;
-    out.e_f_rad = e;
-    out.status = any_saturated ? ControlStatus::kSaturated : ControlStatus::kOk;
+    const Vector tau = model_.inverse_dynamics(in.position_rad, in.velocity_rad_s, accel_rad_s2);
+    detail::finish_output<Scalar, Dof>(tau, e, gains_.tau_max_nm, out);
     return out;
   }
 

@@ -1,5 +1,6 @@
 // Helpers shared by the joint-space controllers (RLC, PD, computed torque):
-// the input checks that decide a fault, and the torque clip to ±τ_max.
+// the input checks that decide a fault, the torque clip to ±τ_max and the end
+// of a feedback update (finite τ, clip, status).
 #pragma once
 
 #include "rlc/control/types.hpp"
@@ -49,6 +50,23 @@ template <typename Scalar, int Dof>
     any = any || saturated[k];
   }
   return any;
+}
+
+/// The common end of a feedback controller's update(): a non-finite τ is a
+/// fault (zero torque, kInvalidInput); else τ clipped to ±τ_max, e_f recorded,
+/// kSaturated when some joint was clipped.
+template <typename Scalar, int Dof>
+void finish_output(Eigen::Matrix<Scalar, Dof, 1> tau, const Eigen::Matrix<Scalar, Dof, 1>& e_f,
+                   const Eigen::Matrix<Scalar, Dof, 1>& tau_max,
+                   ControlOutput<Scalar, Dof>& out) noexcept {
+  if (!tau.allFinite()) {
+    out.status = ControlStatus::kInvalidInput;
+    return;
+  }
+  const bool any_saturated = saturate_torque<Scalar, Dof>(tau, tau_max, out.saturated);
+  out.torque_nm = tau;
+  out.e_f_rad = e_f;
+  out.status = any_saturated ? ControlStatus::kSaturated : ControlStatus::kOk;
 }
 }  // namespace detail
 

@@ -47,16 +47,8 @@ class PdController {
       out.status = ControlStatus::kTrackingErrorLimit;
       return out;
     }
-    Vector tau = -gains_.kp.cwiseProduct(e_f) - gains_.kd.cwiseProduct(de_f);
-    if (!tau.allFinite()) {
-      out.status = ControlStatus::kInvalidInput;
-      return out;
-    }
-    const bool any_saturated =
-        detail::saturate_torque<Scalar, Dof>(tau, gains_.tau_max_nm, out.saturated);
-    out.torque_nm = tau;
-    out.e_f_rad = e_f;
-    out.status = any_saturated ? ControlStatus::kSaturated : ControlStatus::kOk;
+    const Vector tau = -gains_.kp.cwiseProduct(e_f) - gains_.kd.cwiseProduct(de_f);
+    detail::finish_output<Scalar, Dof>(tau, e_f, gains_.tau_max_nm, out);
     return out;
   }
 
