@@ -24,6 +24,7 @@
 
 #include <concepts>
 #include <limits>
+#include <utility>
 
 namespace rlc {
 
@@ -79,6 +80,8 @@ class ComputedTorqueController {
   using Gains = ComputedTorqueGains<Scalar, Dof>;
   using Input = ControlInput<Scalar, Dof>;
   using Output = ControlOutput<Scalar, Dof>;
+  /// What trajectory().at_phase() returns: θ_d, θ̇_d, θ̈_d (rad, rad/s, rad/s²).
+  using Reference = decltype(std::declval<const Trajectory&>().at_phase(Scalar{}, Scalar{}));
 
   /// Validates the gains (throws ConfigError naming field and value).
   ComputedTorqueController(const Trajectory& trajectory, const Model& model, const Gains& gains)
@@ -94,7 +97,36 @@ class ComputedTorqueController {
     Output out;
     out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
     if (out.status != ControlStatus::kOk) return out;
-    const auto desired = trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor);
+    return track(in, trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor));
+  }
+
+  /// The same period with θ_d, θ̇_d, θ̈_d at (in.phase, in.speed_factor)
+  /// evaluated by the caller: ControlLoop evaluates the reference once per
+  /// period, for the supervisor's tracking check and for the controller.
+  [[nodiscard]] Output update(const Input& in, const Reference& desired) noexcept {
+    Output out;
+    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
+    if (out.status != ControlStatus::kOk) return out;
+    return track(in, desired);
+  }
+
+  /// Convenience: phase, speed and time from a clock read at the start of the period.
+  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
+                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
+    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
+  }
+
+  /// JointController: nothing is learned, so there is nothing to freeze.
+  void set_learning_frozen(bool) noexcept {}
+
+  const Gains& gains() const noexcept { return gains_; }
+  const Trajectory& trajectory() const noexcept { return trajectory_; }
+  const Model& model() const noexcept { return model_; }
+
+ private:
+  /// update() after its input checks: the control law at the reference `desired`.
+  Output track(const Input& in, const Reference& desired) noexcept {
+    Output out;
     const Vector e = in.position_rad - desired.position;
     const Vector de = in.velocity_rad_s - desired.velocity;
     if (!(e.allFinite() && de.allFinite() && desired.acceleration.allFinite())) {
@@ -112,20 +144,6 @@ class ComputedTorqueController {
     return out;
   }
 
-  /// Convenience: phase, speed and time from a clock read at the start of the period.
-  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
-                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
-    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
-  }
-
-  /// JointController: nothing is learned, so there is nothing to freeze.
-  void set_learning_frozen(bool) noexcept {}
-
-  const Gains& gains() const noexcept { return gains_; }
-  const Trajectory& trajectory() const noexcept { return trajectory_; }
-  const Model& model() const noexcept { return model_; }
-
- private:
   static const Gains& validated(const Gains& g) {
     g.validate();
     return g;

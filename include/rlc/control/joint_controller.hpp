@@ -6,9 +6,11 @@
 //   update(clock, θ, θ̇, dt)   one control period at its start (noexcept, no
 //                              allocation) → ControlOutput: torque to hold over
 //                              dt and a ControlStatus (is_fault → safe torque 0)
+//   update(in, reference)      the same with trajectory().at_phase() already
+//                              evaluated by the caller (ControlLoop does it once
+//                              per period for the supervisor and the controller)
 //   trajectory()               the reference: omega_rad_s() sets the gait clock,
-//                              at_phase(φ, speed) gives the loop θ_d for the
-//                              supervisor (the controller tracks the same point)
+//                              at_phase(φ, speed) the point the controller tracks
 //   set_learning_frozen(bool)  how a supervisor's freeze_learning is applied
 //                              (a controller that learns nothing ignores it)
 #pragma once
@@ -40,6 +42,9 @@ concept JointController = requires {
   noexcept
       ->std::same_as<ControlOutput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>>;
   { c.update(in) }
+  noexcept
+      ->std::same_as<ControlOutput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>>;
+  { c.update(in, cc.trajectory().at_phase(x, x)) }
   noexcept
       ->std::same_as<ControlOutput<detail::controller_scalar_t<C>, detail::controller_dof_v<C>>>;
   { cc.trajectory().omega_rad_s() } -> std::convertible_to<detail::controller_scalar_t<C>>;

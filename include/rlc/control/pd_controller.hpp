@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include <utility>
+
 namespace rlc {
 
 template <typename Scalar, int Dof, typename Trajectory>
@@ -22,6 +24,8 @@ class PdController {
   using Gains = PdGains<Scalar, Dof>;
   using Input = ControlInput<Scalar, Dof>;
   using Output = ControlOutput<Scalar, Dof>;
+  /// What trajectory().at_phase() returns: θ_d, θ̇_d, θ̈_d (rad, rad/s, rad/s²).
+  using Reference = decltype(std::declval<const Trajectory&>().at_phase(Scalar{}, Scalar{}));
 
   /// Validates the gains (throws ConfigError naming field and value).
   PdController(const Trajectory& trajectory, const Gains& gains)
@@ -36,20 +40,17 @@ class PdController {
     Output out;
     out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
     if (out.status != ControlStatus::kOk) return out;
-    const auto desired = trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor);
-    const Vector e_f = in.position_rad - desired.position;
-    const Vector de_f = in.velocity_rad_s - desired.velocity;
-    if (!(e_f.allFinite() && de_f.allFinite())) {
-      out.status = ControlStatus::kInvalidInput;
-      return out;
-    }
-    if (!(e_f.cwiseAbs().maxCoeff() <= gains_.max_tracking_error_rad)) {
-      out.status = ControlStatus::kTrackingErrorLimit;
-      return out;
-    }
-    const Vector tau = -gains_.kp.cwiseProduct(e_f) - gains_.kd.cwiseProduct(de_f);
-    detail::finish_output<Scalar, Dof>(tau, e_f, gains_.tau_max_nm, out);
-    return out;
+    return track(in, trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor));
+  }
+
+  /// The same period with θ_d, θ̇_d, θ̈_d at (in.phase, in.speed_factor)
+  /// evaluated by the caller: ControlLoop evaluates the reference once per
+  /// period, for the supervisor's tracking check and for the controller.
+  [[nodiscard]] Output update(const Input& in, const Reference& desired) noexcept {
+    Output out;
+    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
+    if (out.status != ControlStatus::kOk) return out;
+    return track(in, desired);
   }
 
   /// Convenience: phase, speed and time from a clock read at the start of the period.
@@ -65,6 +66,24 @@ class PdController {
   const Trajectory& trajectory() const noexcept { return trajectory_; }
 
  private:
+  /// update() after its input checks: the control law at the reference `desired`.
+  Output track(const Input& in, const Reference& desired) noexcept {
+    Output out;
+    const Vector e_f = in.position_rad - desired.position;
+    const Vector de_f = in.velocity_rad_s - desired.velocity;
+    if (!(e_f.allFinite() && de_f.allFinite())) {
+      out.status = ControlStatus::kInvalidInput;
+      return out;
+    }
+    if (!(e_f.cwiseAbs().maxCoeff() <= gains_.max_tracking_error_rad)) {
+      out.status = ControlStatus::kTrackingErrorLimit;
+      return out;
+    }
+    const Vector tau = -gains_.kp.cwiseProduct(e_f) - gains_.kd.cwiseProduct(de_f);
+    detail::finish_output<Scalar, Dof>(tau, e_f, gains_.tau_max_nm, out);
+    return out;
+  }
+
   static const Gains& validated(const Gains& g) {
     g.validate();
     return g;

@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <utility>
 
 namespace rlc {
 
@@ -52,6 +53,8 @@ class RepetitiveLearningController {
   using Gains = RlcGains<Scalar, Dof>;
   using Input = ControlInput<Scalar, Dof>;
   using Output = ControlOutput<Scalar, Dof>;
+  /// What trajectory().at_phase() returns: θ_d, θ̇_d, θ̈_d (rad, rad/s, rad/s²).
+  using Reference = decltype(std::declval<const Trajectory&>().at_phase(Scalar{}, Scalar{}));
   using Learner = PeriodicDisturbanceLearner<Scalar, Dof, Basis>;
   using ImpedanceLaw = ImpedanceBoundLaw<Scalar, Schedule>;
 
@@ -72,8 +75,72 @@ class RepetitiveLearningController {
     Output out;
     out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
     if (out.status != ControlStatus::kOk) return out;
+    return track(in, trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor));
+  }
+
+  /// The same period with θ_d, θ̇_d, θ̈_d at (in.phase, in.speed_factor)
+  /// evaluated by the caller: ControlLoop evaluates the reference once per
+  /// period, for the supervisor's tracking check and for the controller.
+  [[nodiscard]] Output update(const Input& in, const Reference& desired) noexcept {
+    Output out;
+    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
+    if (out.status != ControlStatus::kOk) return out;
+    return track(in, desired);
+  }
+
+  /// Convenience: phase, speed and elapsed time from a clock read at the start
+  /// of the period (advance the clock by dt_s afterwards).
+  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
+                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
+    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
+  }
+
+  /// Freezes / resumes both learning laws (torque still uses what was learned).
+  void freeze_learning() noexcept {
+    learner_.freeze();
+    impedance_.freeze();
+  }
+  void resume_learning() noexcept {
+    learner_.resume();
+    impedance_.resume();
+  }
+  /// JointController: the loop applies a supervisor's freeze_learning through this.
+  void set_learning_frozen(bool frozen) noexcept {
+    if (frozen)
+      freeze_learning();
+    else
+      resume_learning();
+  }
+  bool learning_frozen() const noexcept { return learner_.frozen() && impedance_.frozen(); }
+  /// k̂ = 0, L̂ = L̂(0) (e.g. a new patient).
+  void reset_learning() noexcept {
+    learner_.reset();
+    impedance_.reset();
+  }
+
+  /// Guidance scale g ∈ [0, 1]; kInvalidInput (unchanged) otherwise.
+  [[nodiscard]] ControlStatus set_guidance(Scalar g) noexcept {
+    if (!(g >= Scalar(0) && g <= Scalar(1))) return ControlStatus::kInvalidInput;
+    guidance_ = g;
+    return ControlStatus::kOk;
+  }
+  Scalar guidance() const noexcept { return guidance_; }
+
+  /// dφ/dt at speed factor 1 (1/s).
+  Scalar nominal_phase_rate_hz() const noexcept { return rate_per_speed_; }
+  const Gains& gains() const noexcept { return gains_; }
+  const Trajectory& trajectory() const noexcept { return trajectory_; }
+  /// The learners (export/import of a patient's profile, freeze of one law).
+  Learner& disturbance_learner() noexcept { return learner_; }
+  const Learner& disturbance_learner() const noexcept { return learner_; }
+  ImpedanceLaw& impedance_law() noexcept { return impedance_; }
+  const ImpedanceLaw& impedance_law() const noexcept { return impedance_; }
+
+ private:
+  /// update() after its input checks: the control law at the reference `desired`.
+  Output track(const Input& in, const Reference& desired) noexcept {
+    Output out;
     const Scalar phase = wrap_phase(in.phase);
-    const auto desired = trajectory_.at_phase(phase, in.speed_factor);
     const auto e = compute_tracking_errors<Scalar, Dof>(in.position_rad, in.velocity_rad_s, desired,
                                                         gains_.lambda);
     if (!(e.e_s.allFinite() && e.ddtheta_r.allFinite() && e.dtheta_r.allFinite())) {
@@ -130,55 +197,6 @@ class RepetitiveLearningController {
     return out;
   }
 
-  /// Convenience: phase, speed and elapsed time from a clock read at the start
-  /// of the period (advance the clock by dt_s afterwards).
-  [[nodiscard]] Output update(const GaitPhaseClock<Scalar>& clock, const Vector& position_rad,
-                              const Vector& velocity_rad_s, Scalar dt_s) noexcept {
-    return update(control_input<Scalar, Dof>(clock, position_rad, velocity_rad_s, dt_s));
-  }
-
-  /// Freezes / resumes both learning laws (torque still uses what was learned).
-  void freeze_learning() noexcept {
-    learner_.freeze();
-    impedance_.freeze();
-  }
-  void resume_learning() noexcept {
-    learner_.resume();
-    impedance_.resume();
-  }
-  /// JointController: the loop applies a supervisor's freeze_learning through this.
-  void set_learning_frozen(bool frozen) noexcept {
-    if (frozen)
-      freeze_learning();
-    else
-      resume_learning();
-  }
-  bool learning_frozen() const noexcept { return learner_.frozen() && impedance_.frozen(); }
-  /// k̂ = 0, L̂ = L̂(0) (e.g. a new patient).
-  void reset_learning() noexcept {
-    learner_.reset();
-    impedance_.reset();
-  }
-
-  /// Guidance scale g ∈ [0, 1]; kInvalidInput (unchanged) otherwise.
-  [[nodiscard]] ControlStatus set_guidance(Scalar g) noexcept {
-    if (!(g >= Scalar(0) && g <= Scalar(1))) return ControlStatus::kInvalidInput;
-    guidance_ = g;
-    return ControlStatus::kOk;
-  }
-  Scalar guidance() const noexcept { return guidance_; }
-
-  /// dφ/dt at speed factor 1 (1/s).
-  Scalar nominal_phase_rate_hz() const noexcept { return rate_per_speed_; }
-  const Gains& gains() const noexcept { return gains_; }
-  const Trajectory& trajectory() const noexcept { return trajectory_; }
-  /// The learners (export/import of a patient's profile, freeze of one law).
-  Learner& disturbance_learner() noexcept { return learner_; }
-  const Learner& disturbance_learner() const noexcept { return learner_; }
-  ImpedanceLaw& impedance_law() noexcept { return impedance_; }
-  const ImpedanceLaw& impedance_law() const noexcept { return impedance_; }
-
- private:
   static constexpr bool rejected(LearnerStatus s) noexcept {
     return s != LearnerStatus::kOk && s != LearnerStatus::kFrozen;
   }

@@ -66,7 +66,6 @@
 #include <concepts>
 #include <cstdint>
 #include <string_view>
-#include <type_traits>
 
 namespace rlc {
 
@@ -269,11 +268,11 @@ class ControlLoop {
     fr.dt_s = cfg_.dt_s;
     fr.position_rad = r.position_rad;
     fr.velocity_rad_s = r.velocity_rad_s;
-    // θ_d for the supervisor's tracking check: the controller's own reference.
-    if constexpr (!std::is_same_v<Supervisor, NoSupervisor>)
-      if (fr.position_rad.allFinite())
-        fr.desired_position_rad =
-            controller_.trajectory().at_phase(fr.phase, fr.speed_factor).position;
+    // The reference, evaluated once: the supervisor's tracking check and the controller share it.
+    const auto in =
+        control_input<Scalar, kJointsPerLeg>(clock_, r.position_rad, r.velocity_rad_s, cfg_.dt_s);
+    const auto desired = controller_.trajectory().at_phase(in.phase, in.speed_factor);
+    if (fr.position_rad.allFinite()) fr.desired_position_rad = desired.position;
     const SupervisorDecision fd = supervisor_.on_feedback(fr);
     apply(fd, r);
     std::uint32_t fault_bits = fd.command_fault_bits;
@@ -284,7 +283,7 @@ class ControlLoop {
     Structure a = Structure::Zero();
     bool have_a = false;
     if (!r.safe_output) {
-      const auto out = controller_.update(clock_, r.position_rad, r.velocity_rad_s, cfg_.dt_s);
+      const auto out = controller_.update(in, desired);
       r.controller_ran = true;
       r.control_status = out.status;
       if (is_fault(out.status)) {
