@@ -178,3 +178,53 @@ TEST(ComputedTorque, BadGainsNameTheField) {
 }
 
 }  // namespace
+
+namespace {
+
+// update(in, reference) is update(in) with the reference evaluated by the
+// caller: over 2 000 periods of an off-gait leg (so the learner moves) both give
+// the same output bit for bit, the reference given is the one tracked, and bad
+// input is refused before the reference is used.
+template <typename Controller>
+void expect_reference_overload_matches(Controller a, Controller b) {
+  const auto gait = a.trajectory();
+  rlc::ControlInput<double, 2> in;
+  in.dt_s = 0.001;
+  for (int k = 0; k < 2000; ++k) {
+    in.phase = std::fmod(0.37 + k * 1e-3 / 3.0, 1.0);
+    in.time_s = k * 1e-3;
+    in.position_rad = gait.at_phase(in.phase).position + Eigen::Vector2d(0.05, -0.03);
+    in.velocity_rad_s = Eigen::Vector2d(0.2 * std::sin(k * 1e-2), -0.1);
+    const auto oa = a.update(in);
+    const auto ob = b.update(in, gait.at_phase(rlc::wrap_phase(in.phase), in.speed_factor));
+    ASSERT_EQ(oa.status, ob.status) << k;
+    ASSERT_EQ(oa.torque_nm, ob.torque_nm) << k;
+    ASSERT_EQ(oa.e_f_rad, ob.e_f_rad) << k;
+    ASSERT_EQ(oa.disturbance_nm, ob.disturbance_nm) << k;
+  }
+  // The reference given is the one tracked (not re-evaluated inside).
+  auto shifted = gait.at_phase(rlc::wrap_phase(in.phase), in.speed_factor);
+  shifted.position += Eigen::Vector2d(0.01, -0.02);
+  const auto os = b.update(in, shifted);
+  ASSERT_FALSE(rlc::is_fault(os.status));
+  EXPECT_EQ(os.e_f_rad, Eigen::Vector2d(in.position_rad - shifted.position));
+  auto bad = in;
+  bad.dt_s = -1.0;
+  const auto refused = b.update(bad, gait.at_phase(0.5));
+  EXPECT_EQ(refused.status, rlc::ControlStatus::kInvalidStep);
+  EXPECT_EQ(refused.torque_nm, Eigen::Vector2d::Zero());
+}
+
+TEST(JointControllerSeam, ReferenceOverloadMatchesUpdate) {
+  const auto gait = rlc::presets::paper_gait<double>();
+  const auto rlc_gains = rlc::presets::tuned_default<double>();
+  const rlc::RepetitiveLearningController<double, 2, Traj<double>> rlc(gait, rlc_gains);
+  expect_reference_overload_matches(rlc, rlc);
+  const rlc::PdController<double, 2, Traj<double>> pd(gait, rlc::pd_gains_matching(rlc_gains));
+  expect_reference_overload_matches(pd, pd);
+  const Ct<double> ct(gait, rlc::LegModel<double>(rlc::LegParameters<double>::default_scenario()),
+                      rlc::computed_torque_gains_matching(rlc_gains));
+  expect_reference_overload_matches(ct, ct);
+}
+
+}  // namespace
