@@ -4,10 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <poll.h>
+#include "child_process.hpp"
+
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -60,39 +59,14 @@ class Snap7ServerProcess {
     std::vector<std::string> args = {RLC_NODE_EXECUTABLE, script, std::to_string(port_)};
     for (const auto& [db, size] : dbs_)
       args.push_back(std::to_string(db) + ":" + std::to_string(size));
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t parent = ::getpid();
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
-      if (::getppid() != parent) ::_exit(3);
-      ::dup2(out[1], STDOUT_FILENO);
-      const int devnull = ::open("/dev/null", O_RDONLY);
-      ::dup2(devnull, STDIN_FILENO);
-      ::close(out[0]);
-      ::close(out[1]);
-      ::execvp(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = spawn_child(std::move(args), out[1], -1, {out[0], out[1]});
     ::close(out[1]);
     if (pid_ < 0) {
       ::close(out[0]);
       return ::testing::AssertionFailure() << "fork failed";
     }
     std::string got;
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    bool ready = false;
-    while (!ready && std::chrono::steady_clock::now() < until) {
-      pollfd p{out[0], POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      char buf[256];
-      const ssize_t n = ::read(out[0], buf, sizeof buf);
-      if (n <= 0) break;  // exited
-      got.append(buf, static_cast<std::size_t>(n));
-      ready = got.find("ready") != std::string::npos;
-    }
+    const bool ready = wait_for_token(out[0], "ready", timeout, got);
     ::close(out[0]);
     if (!ready) {
       kill_hard();

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include "child_process.hpp"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -56,39 +56,13 @@ class VirtualRobotProcess {
     if (::pipe(out) != 0 || ::pipe(err) != 0) return ::testing::AssertionFailure() << "pipe";
     std::vector<std::string> a = {RLC_VIRTUAL_ROBOT_EXE};
     a.insert(a.end(), args_.begin(), args_.end());
-    std::vector<char*> argv;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    const pid_t parent = ::getpid();
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the test
-      if (::getppid() != parent) ::_exit(3);
-      ::dup2(out[1], STDOUT_FILENO);
-      ::dup2(err[1], STDERR_FILENO);
-      ::close(out[0]);
-      ::close(out[1]);
-      ::close(err[0]);
-      ::close(err[1]);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = spawn_child(std::move(a), out[1], err[1], {out[0], out[1], err[0], err[1]});
     ::close(out[1]);
     ::close(err[1]);
     err_fd_ = err[0];
     ::fcntl(err_fd_, F_SETFL, O_NONBLOCK);
     std::string got;
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    bool ready = false;
-    while (!ready && std::chrono::steady_clock::now() < until) {
-      pollfd p{out[0], POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      char buf[256];
-      const ssize_t n = ::read(out[0], buf, sizeof buf);
-      if (n <= 0) break;
-      got.append(buf, static_cast<std::size_t>(n));
-      ready = got.find("ready") != std::string::npos;
-    }
+    const bool ready = pid_ > 0 && wait_for_token(out[0], "ready", timeout, got);
     ::close(out[0]);
     if (!ready) {
       kill_hard();
