@@ -25,24 +25,18 @@ int run(int argc, char** argv) {
   auto& app = cli.app();
   examples::ScenarioOptions scenario_options(app, /*with_preset=*/true);
   int cycles_flag = 0;
-  double height_flag = 0, mass_flag = 0;
   std::string mjcf_path;
   const auto* cycles_opt =
       app.add_option("--cycles", cycles_flag,
                      "gait cycles to simulate (default: the scenario's, built-in 20)")
           ->check(examples::in_range(1, 100000));
-  const auto* height_opt =
-      app.add_option("--height-m", height_flag, "patient height, m (default 1.75)")
-          ->check(examples::in_range(1.0, 2.5));
-  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (default 70)")
-                             ->check(examples::in_range(20.0, 200.0));
+  const examples::PatientOptions patient_options(app);
   const auto* mjcf_opt = app.add_option("--mjcf", mjcf_path, "write the MJCF model to this file");
   if (const auto code = cli.parse(argc, argv)) return *code;
 
   Scenario sc = scenario_options.load().scenario;
   examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
-  examples::override_from(height_opt, height_flag, sc.patient.height_m);
-  examples::override_from(mass_opt, mass_flag, sc.patient.mass_kg);
+  patient_options.apply(sc);
   if (scenario_options.validate_only()) return examples::print_resolved(sc);
   if (*mjcf_opt) examples::prepare_output_file(mjcf_path);
   sc.validate();

@@ -37,19 +37,14 @@ int run(int argc, char** argv) {
   examples::ScenarioOptions scenario_options(app, /*with_preset=*/true);
   int cycles_flag = 0;
   std::string out_flag;
-  double height_flag = 0, mass_flag = 0;
   const auto* cycles_opt =
       app.add_option("--cycles", cycles_flag,
                      "gait cycles to simulate (default: the scenario's, built-in 20); memory "
-                     "does not grow with it: trace.csv is streamed (~0.5 MB per cycle on disk)")
+                     "does not grow with it: trace.csv is streamed (~0.65 MB per cycle on disk)")
           ->check(examples::in_range(1, 100000));
   const auto* out_opt =
       app.add_option("--out", out_flag, "output folder (default: the scenario's, built-in out)");
-  const auto* height_opt =
-      app.add_option("--height-m", height_flag, "patient height, m (built-in 1.75)")
-          ->check(examples::in_range(1.0, 2.5));
-  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (built-in 70)")
-                             ->check(examples::in_range(20.0, 200.0));
+  const examples::PatientOptions patient_options(app);
   if (const auto code = cli.parse(argc, argv)) return *code;
 
   // The scenario, then the flags on top of it.
@@ -59,8 +54,7 @@ int run(int argc, char** argv) {
   const std::string& preset = choice.preset;
   examples::override_from(cycles_opt, cycles_flag, scenario.simulation.cycles);
   examples::override_from(out_opt, out_flag, scenario.simulation.output_dir);
-  examples::override_from(height_opt, height_flag, scenario.patient.height_m);
-  examples::override_from(mass_opt, mass_flag, scenario.patient.mass_kg);
+  patient_options.apply(scenario);
   if (scenario_options.validate_only()) return examples::print_resolved(scenario);
   const int cycles = scenario.simulation.cycles;
   const std::string out_dir = scenario.simulation.output_dir;

@@ -32,7 +32,7 @@ int run(int argc, char** argv) {
   examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
   int cycles_flag = 0;
   std::string out_flag;
-  double height_flag = 0, mass_flag = 0, t_min_flag = 0, t_max_flag = 0;
+  double t_min_flag = 0, t_max_flag = 0;
   bool as_json = false;
   const auto* cycles_opt =
       app.add_option("--cycles", cycles_flag,
@@ -41,11 +41,7 @@ int run(int argc, char** argv) {
           ->check(examples::in_range(1, 100000));
   const auto* out_opt =
       app.add_option("--out", out_flag, "output folder (default: the scenario's, built-in out)");
-  const auto* height_opt =
-      app.add_option("--height-m", height_flag, "patient height, m (default 1.75)")
-          ->check(examples::in_range(1.0, 2.5));
-  const auto* mass_opt = app.add_option("--mass-kg", mass_flag, "patient mass, kg (default 70)")
-                             ->check(examples::in_range(20.0, 200.0));
+  const examples::PatientOptions patient_options(app);
   const auto* t_min_opt =
       app.add_option("--t-min-n", t_min_flag, "rope preload T_min, N (default 10)")
           ->check(examples::in_range(0.0, 1e4));
@@ -67,8 +63,7 @@ int run(int argc, char** argv) {
   Scenario sc = scenario_options.load().scenario;
   examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
   examples::override_from(out_opt, out_flag, sc.simulation.output_dir);
-  examples::override_from(height_opt, height_flag, sc.patient.height_m);
-  examples::override_from(mass_opt, mass_flag, sc.patient.mass_kg);
+  patient_options.apply(sc);
   if (*t_min_opt) sc.ropes.tension.min_n.setConstant(t_min_flag);
   if (*t_max_opt) sc.ropes.tension.max_n.setConstant(t_max_flag);
   if (*t_ref_opt) sc.ropes.tension.reference_n = Eigen::Matrix<double, 6, 1>::Constant(t_ref_flag);

@@ -57,6 +57,28 @@ class ScenarioOptions {
   CLI::Option* preset_opt_ = nullptr;
 };
 
+/// --height-m and --mass-kg on `app`: the scenario's patient, within Winter's
+/// table range; apply() overrides the scenario with the flags given.
+class PatientOptions {
+ public:
+  explicit PatientOptions(CLI::App& app) {
+    height_opt_ = app.add_option("--height-m", height_m_, "patient height, m (built-in 1.75)")
+                      ->check(in_range(1.0, 2.5));
+    mass_opt_ = app.add_option("--mass-kg", mass_kg_, "patient mass, kg (built-in 70)")
+                    ->check(in_range(20.0, 200.0));
+  }
+
+  void apply(Scenario& s) const {
+    override_from(height_opt_, height_m_, s.patient.height_m);
+    override_from(mass_opt_, mass_kg_, s.patient.mass_kg);
+  }
+
+ private:
+  double height_m_ = 0, mass_kg_ = 0;
+  const CLI::Option* height_opt_ = nullptr;
+  const CLI::Option* mass_opt_ = nullptr;
+};
+
 /// --validate: validates `s`, prints it as TOML; the exit code (0).
 inline int print_resolved(const Scenario& s) {
   s.validate();
