@@ -11,11 +11,9 @@
 #include <rlc/rlc.hpp>
 #include <rlc/scenario/toml.hpp>
 
-#include <CLI/CLI.hpp>
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include "common/cli.hpp"
+#include "common/main.hpp"
+#include "common/output.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -27,7 +25,6 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,9 +32,9 @@ namespace {
 
 constexpr int kOrder = rlc::kScenarioHarmonics;  // eqs. (1)–(2): 8 harmonics
 
-/// One line on stderr, exit code 2: every failure of this tool ends here.
-struct Failure : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// A refused input: one line on stderr, exit code 2 (examples::guarded_main).
+struct Failure : rlc::ConfigError {
+  using rlc::ConfigError::ConfigError;
 };
 
 struct Samples {
@@ -133,42 +130,11 @@ std::string trajectory_table(const std::string& toml) {
   return out;
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a
-/// rename, so a failed run never leaves a file that looks complete.
-void write_atomically(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) throw Failure("cannot write " + path + ": " + std::strerror(errno));
-  // mkstemp creates 0600; give the file the permissions a plain create would.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  int error = ::fchmod(fd, 0666 & ~mask) == 0 ? 0 : errno;
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0 && error == 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error = n < 0 ? errno : EIO;
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (error == 0 && ::fsync(fd) != 0) error = errno;
-  if (::close(fd) != 0 && error == 0) error = errno;
-  if (error == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) error = errno;
-  if (error != 0) {
-    ::unlink(tmp.c_str());
-    throw Failure("cannot write " + path + ": " + std::strerror(error));
-  }
-}
-
 int run(int argc, char** argv) {
-  CLI::App app{
-      "Fits the 8th-order Fourier gait (paper eqs. 1-2) to a motion-capture CSV and "
-      "writes the scenario's [trajectory] table.",
-      "fit_gait"};
+  rlc::examples::Cli cli("fit_gait",
+                         "Fits the 8th-order Fourier gait (paper eqs. 1-2) to a motion-capture "
+                         "CSV and writes the scenario's [trajectory] table.");
+  auto& app = cli.app();
   std::string csv_path, out_path, base_path;
   double omega_rad_s = rlc::presets::kPaperOmegaRadS<double>;
   double max_rms_deg = 2.0;
@@ -187,13 +153,8 @@ int run(int argc, char** argv) {
   app.add_option("--max-rms-deg", max_rms_deg, "refuse a fit whose RMS residual is larger")
       ->check(CLI::Range(0.0, 90.0))
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);  // help on stdout, exit 0
-  } catch (const CLI::ParseError& e) {
-    throw Failure(e.what());
-  }
+  if (const auto code = cli.parse(argc, argv)) return *code;
+  rlc::examples::prepare_output_file(out_path);  // before the work, not after it
 
   const Samples s = read_csv(csv_path);
   const auto n = static_cast<Eigen::Index>(s.x.size());
@@ -262,7 +223,9 @@ int run(int argc, char** argv) {
   try {
     scenario.validate();
   } catch (const rlc::ConfigError& e) {
-    throw Failure(std::string("the fitted gait is refused by the scenario: ") + e.what());
+    std::string why = e.what();  // one line: a scenario error may span several
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw Failure("the fitted gait is refused by the scenario: " + why);
   }
   std::printf("supervisor range-of-motion check (safety.* limits): passed\n");
 
@@ -276,7 +239,7 @@ int run(int argc, char** argv) {
          << trajectory_table(full);
   else
     text << "# The scenario " << base_path << " with this [trajectory].\n" << full;
-  write_atomically(out_path, text.str());
+  rlc::examples::write_file(out_path, text.str());
   std::printf("wrote %s\n", out_path.c_str());
   return 0;
 }
@@ -284,12 +247,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::string message = e.what();  // one line: scenario errors may span several
-    std::replace(message.begin(), message.end(), '\n', ' ');
-    std::fprintf(stderr, "fit_gait: %s\n", message.c_str());
-    return 2;
-  }
+  return rlc::examples::guarded_main("fit_gait", [&] { return run(argc, argv); });
 }
