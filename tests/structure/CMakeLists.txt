@@ -3,19 +3,20 @@
 # sockets or threads.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_check ${PROJECT_SOURCE_DIR}/scripts/check_structure.py)
+# A negative case passes only with a non-zero exit and the expected message.
+set(_expect_failure Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.py)
 
 add_test(NAME structure.include_order COMMAND Python3::Interpreter ${_check} ${PROJECT_SOURCE_DIR})
 # The check must be able to fail: a fixture where loop/ includes safety/, and
 # one with a folder that has no place in the room order.
 add_test(NAME structure.detects_backward_include
-         COMMAND Python3::Interpreter ${_check} ${CMAKE_CURRENT_SOURCE_DIR}/violation)
+         COMMAND ${_expect_failure} "'loop' includes rlc/safety/supervisor.hpp"
+                 ${Python3_EXECUTABLE} ${_check} ${CMAKE_CURRENT_SOURCE_DIR}/violation)
 add_test(NAME structure.detects_unplaced_folder
-         COMMAND Python3::Interpreter ${_check} ${CMAKE_CURRENT_SOURCE_DIR}/unplaced)
-set_tests_properties(structure.include_order PROPERTIES LABELS structure)
-set_tests_properties(structure.detects_backward_include PROPERTIES LABELS structure
-  PASS_REGULAR_EXPRESSION "'loop' includes rlc/safety/supervisor.hpp")
-set_tests_properties(structure.detects_unplaced_folder PROPERTIES LABELS structure
-  PASS_REGULAR_EXPRESSION "folder 'gadgets' has no place in the room order")
+         COMMAND ${_expect_failure} "folder 'gadgets' has no place in the room order"
+                 ${Python3_EXECUTABLE} ${_check} ${CMAKE_CURRENT_SOURCE_DIR}/unplaced)
+set_tests_properties(structure.include_order structure.detects_backward_include
+                     structure.detects_unplaced_folder PROPERTIES LABELS structure)
 
 # <rlc/rlc.hpp> compiles warning-free on its own and pulls in neither
 # <sys/socket.h> nor <pthread.h> (rlc::rlc is the math core); the check must
@@ -29,13 +30,12 @@ set(_umbrella ${PROJECT_SOURCE_DIR}/scripts/check_umbrella.py)
 add_test(NAME structure.umbrella_core_only
   COMMAND Python3::Interpreter ${_umbrella} ${CMAKE_CXX_COMPILER} rlc/rlc.hpp -- ${_umbrella_flags})
 add_test(NAME structure.umbrella_check_detects_sockets
-  COMMAND Python3::Interpreter ${_umbrella} ${CMAKE_CXX_COMPILER} rlc/transport/s7/s7.hpp
+  COMMAND ${_expect_failure} "s7_client.hpp includes <sys/socket.h>"
+          ${Python3_EXECUTABLE} ${_umbrella} ${CMAKE_CXX_COMPILER} rlc/transport/s7/s7.hpp
           -- ${_umbrella_flags})
 add_test(NAME structure.umbrella_check_detects_threads
-  COMMAND Python3::Interpreter ${_umbrella} ${CMAKE_CXX_COMPILER}
+  COMMAND ${_expect_failure} "fixed_rate_runner.hpp includes <pthread.h>"
+          ${Python3_EXECUTABLE} ${_umbrella} ${CMAKE_CXX_COMPILER}
           rlc/runtime/fixed_rate_runner.hpp -- ${_umbrella_flags})
-set_tests_properties(structure.umbrella_core_only PROPERTIES LABELS structure)
-set_tests_properties(structure.umbrella_check_detects_sockets PROPERTIES LABELS structure
-  PASS_REGULAR_EXPRESSION "s7_client.hpp includes <sys/socket.h>")
-set_tests_properties(structure.umbrella_check_detects_threads PROPERTIES LABELS structure
-  PASS_REGULAR_EXPRESSION "fixed_rate_runner.hpp includes <pthread.h>")
+set_tests_properties(structure.umbrella_core_only structure.umbrella_check_detects_sockets
+                     structure.umbrella_check_detects_threads PROPERTIES LABELS structure)
