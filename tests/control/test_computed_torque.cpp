@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace {
 
@@ -136,13 +137,17 @@ TYPED_TEST(CtTyped, TrackingLimitAndBadInputGiveTheSafeTorque) {
   in.velocity_rad_s = d.velocity;
   in.dt_s = S(0);
   EXPECT_EQ(ct.update(in).status, rlc::ControlStatus::kInvalidStep);
-  // On the trajectory at rest-consistent velocity: the torque is the model's
-  // inverse dynamics at θ̈_d (the feedback terms vanish).
+  // On the trajectory: the feedback terms vanish, so the torque must give the
+  // leg exactly θ̈_d. Checked through the forward dynamics (eq. 3 solved for
+  // θ̈ with M⁻¹), not the inverse dynamics the controller calls.
   in.dt_s = S(1e-3);
   out = ct.update(in);
-  const V expected = leg.inverse_dynamics(d.position, d.velocity, d.acceleration);
-  EXPECT_LE((out.torque_nm - expected).cwiseAbs().maxCoeff(),
-            S(1e-4) * (S(1) + expected.cwiseAbs().maxCoeff()));
+  Eigen::Matrix<S, 4, 1> x;
+  x << d.position, d.velocity;
+  const V accel = leg.state_derivative(x, out.torque_nm).template tail<2>();
+  const S tol = std::is_same_v<S, float> ? S(1e-3) : S(1e-9);  // M's condition × ε
+  EXPECT_LE((accel - d.acceleration).cwiseAbs().maxCoeff(),
+            tol * (S(1) + d.acceleration.cwiseAbs().maxCoeff()));
 }
 
 TYPED_TEST(CtTyped, ClipsToTauMax) {

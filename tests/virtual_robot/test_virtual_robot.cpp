@@ -47,13 +47,17 @@ struct LockstepTransport {
     }
     return s;
   }
+  // A poll that runs into the deadline after a good read is not a failed read:
+  // the loop gets the last good (lagging) block and judges the lag itself.
   TransportStatus read_feedback(BasicFeedbackBlock<double>& fb, Deadline d) noexcept {
-    for (;;) {
-      const auto s = inner.read_feedback(fb, d);
-      if (s != TransportStatus::kOk || !sent || fb.sequence_echo == last_sent ||
-          TransportClock::now() >= d)
-        return s;
+    auto s = inner.read_feedback(fb, d);
+    while (s == TransportStatus::kOk && sent && fb.sequence_echo != last_sent &&
+           TransportClock::now() < d) {
+      BasicFeedbackBlock<double> again;
+      if (inner.read_feedback(again, d) != TransportStatus::kOk) break;
+      fb = again;
     }
+    return s;
   }
 };
 static_assert(PlcTransport<LockstepTransport, double>);
@@ -220,12 +224,12 @@ TEST(VirtualRobot, RlcOverTcpConvergesLikeTheInProcessPlc) {
                   b, a / b);
     }
   }
-  // Lockstep with no lagged period: the robot ran exactly the in-process
-  // plant on exactly the same bytes, so the runs agree bit for bit.
-  if (lagged == 0) {
-    for (std::size_t c = 0; c < got.rms.size(); ++c)
-      EXPECT_EQ(got.rms[c], ref.rms[c]) << "cycle " << c + 1;
-  }
+  // Lockstep (the adapter waits for the echo of each command, 2 s deadline):
+  // no period may lag, so the robot ran exactly the in-process plant on
+  // exactly the same bytes and the runs agree bit for bit.
+  EXPECT_EQ(lagged, 0);
+  for (std::size_t c = 0; c < got.rms.size(); ++c)
+    EXPECT_EQ(got.rms[c], ref.rms[c]) << "cycle " << c + 1;
   // Convergence itself (not only agreement): the last cycle far below the first.
   for (int j = 0; j < 2; ++j) EXPECT_LT(got.rms.back()[j], 0.2 * got.rms.front()[j]);
   std::printf(
