@@ -31,7 +31,9 @@ target_link_libraries(rlc INTERFACE Eigen3::Eigen)
 
 # Optional parts, each its own target (and find_package component):
 #   rlc::s7       the S7 link and the fixed-rate runner: POSIX sockets, threads
-#   rlc::scenario scenario files (rlc/scenario/toml.hpp): toml++; uses rlc::s7
+#   rlc::session  the therapy session (rlc/session/session.hpp): threads
+#   rlc::scenario scenario files (rlc/scenario/toml.hpp) and sessions from
+#                 them: toml++; uses rlc::s7 and rlc::session
 #   rlc::mujoco   the MuJoCo plant (rlc/mujoco/mujoco.hpp): MuJoCo
 # rlc::rlc itself is the header-only math core (Eigen only).
 find_package(Threads REQUIRED)
@@ -40,13 +42,18 @@ add_library(rlc::s7 ALIAS rlc_s7)
 set_target_properties(rlc_s7 PROPERTIES EXPORT_NAME s7)
 target_link_libraries(rlc_s7 INTERFACE rlc Threads::Threads)
 set(RLC_COMPONENTS s7)
+add_library(rlc_session INTERFACE)
+add_library(rlc::session ALIAS rlc_session)
+set_target_properties(rlc_session PROPERTIES EXPORT_NAME session)
+target_link_libraries(rlc_session INTERFACE rlc Threads::Threads)
+list(APPEND RLC_COMPONENTS session)
 
 find_package(tomlplusplus 3 QUIET)
 if(TARGET tomlplusplus::tomlplusplus)
   add_library(rlc_scenario INTERFACE)
   add_library(rlc::scenario ALIAS rlc_scenario)
   set_target_properties(rlc_scenario PROPERTIES EXPORT_NAME scenario)
-  target_link_libraries(rlc_scenario INTERFACE rlc_s7 tomlplusplus::tomlplusplus)
+  target_link_libraries(rlc_scenario INTERFACE rlc_s7 rlc_session tomlplusplus::tomlplusplus)
   list(APPEND RLC_COMPONENTS scenario)
 endif()
 

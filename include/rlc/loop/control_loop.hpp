@@ -132,6 +132,7 @@ struct LoopReport {
   Joints position_rad{Joints::Zero()};        ///< measured θ (the block's, even if stale)
   Joints velocity_rad_s{Joints::Zero()};
   Joints e_f_rad{Joints::Zero()};  ///< controller's θ − θ_e (zero if it did not run)
+  Joints desired_position_rad{Joints::Zero()};  ///< θ_d of the controller's reference this period
 
   std::uint64_t period{0};        ///< index of this step (0-based)
   std::int64_t cycle{0};          ///< gait cycle at the start of the period
@@ -272,6 +273,7 @@ class ControlLoop {
     const auto in =
         control_input<Scalar, kJointsPerLeg>(clock_, r.position_rad, r.velocity_rad_s, cfg_.dt_s);
     const auto desired = controller_.trajectory().at_phase(in.phase, in.speed_factor);
+    r.desired_position_rad = desired.position;
     if (fr.position_rad.allFinite()) fr.desired_position_rad = desired.position;
     const SupervisorDecision fd = supervisor_.on_feedback(fr);
     apply(fd, r);

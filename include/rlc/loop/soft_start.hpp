@@ -123,6 +123,13 @@ class GaitTransition {
                : (mode_ == GaitMode::kStopping ? Scalar(-1) / ramp_s_ : Scalar(0));
   }
   Scalar ramp_s() const noexcept { return ramp_s_; }
+  /// Guidance once on the gait, ∈ [0, 1]; false (nothing changes) otherwise.
+  [[nodiscard]] bool set_walking_guidance(Scalar g) noexcept {
+    if (!(g >= Scalar(0) && g <= Scalar(1))) return false;
+    walking_guidance_ = g;
+    return true;
+  }
+  Scalar walking_guidance() const noexcept { return walking_guidance_; }
   /// β(s).
   Scalar blend() const noexcept { return SmoothStep<Scalar>::at(s_).value; }
   /// Guidance g = β(s) · walking_guidance.
@@ -147,6 +154,26 @@ class GaitTransition {
   GaitMode mode_{GaitMode::kResting};
 };
 
+/// θ_d and its derivatives of the blend (file comment) for the gait point `g`,
+/// the resting posture `rest` and the transition's progress and rate.
+template <typename Scalar, typename GaitPoint, typename Vector>
+TrajectoryPoint<Scalar, static_cast<int>(Vector::RowsAtCompileTime)> soft_start_blend(
+    const GaitPoint& g, const Vector& rest, const GaitTransition<Scalar>& transition) noexcept {
+  const Scalar sd = transition.rate_per_s();
+  const auto b = SmoothStep<Scalar>::at(transition.progress());
+  const Vector delta = Vector(g.position) - rest;
+  TrajectoryPoint<Scalar, static_cast<int>(Vector::RowsAtCompileTime)> p;
+  p.position = rest + b.value * delta;
+  p.velocity = b.value * g.velocity + (b.d1 * sd) * delta;
+  p.acceleration =
+      b.value * g.acceleration + (Scalar(2) * b.d1 * sd) * g.velocity + (b.d2 * sd * sd) * delta;
+  if constexpr (requires { g.jerk; }) {
+    p.jerk = b.value * g.jerk + (Scalar(3) * b.d1 * sd) * g.acceleration +
+             (Scalar(3) * b.d2 * sd * sd) * g.velocity + (b.d3 * sd * sd * sd) * delta;
+  }
+  return p;
+}
+
 /// The gait blended with the resting posture by a GaitTransition (see the
 /// file comment). A PhaseTrajectory when `Gait` is one.
 template <typename Scalar, int Dof, typename Gait>
@@ -165,21 +192,7 @@ class SoftStartTrajectory {
   }
 
   Point at_phase(Scalar phase, Scalar speed_factor = Scalar(1)) const noexcept {
-    const auto g = gait_.at_phase(phase, speed_factor);
-    const Scalar s = transition_->progress();
-    const Scalar sd = transition_->rate_per_s();
-    const auto b = SmoothStep<Scalar>::at(s);
-    const Vector delta = Vector(g.position) - rest_;
-    Point p;
-    p.position = rest_ + b.value * delta;
-    p.velocity = b.value * g.velocity + (b.d1 * sd) * delta;
-    p.acceleration =
-        b.value * g.acceleration + (Scalar(2) * b.d1 * sd) * g.velocity + (b.d2 * sd * sd) * delta;
-    if constexpr (requires { g.jerk; }) {
-      p.jerk = b.value * g.jerk + (Scalar(3) * b.d1 * sd) * g.acceleration +
-               (Scalar(3) * b.d2 * sd * sd) * g.velocity + (b.d3 * sd * sd * sd) * delta;
-    }
-    return p;
+    return soft_start_blend(gait_.at_phase(phase, speed_factor), rest_, *transition_);
   }
 
   Scalar omega_rad_s() const noexcept { return Scalar(gait_.omega_rad_s()); }

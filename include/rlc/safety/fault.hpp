@@ -31,6 +31,7 @@ enum class FaultReason : std::uint8_t {
   kTensionLimit,       ///< a rope tension outside [T_min, T_max]
   kTensionInfeasible,  ///< τ not realisable within the bounds for too many periods
   kExternalStop,       ///< trip() called (operator stop button, higher-level logic)
+  kDeadlineMiss,       ///< the control period missed its deadline more often than the budget
 };
 
 [[nodiscard]] constexpr std::string_view to_string(FaultReason r) noexcept {
@@ -69,6 +70,8 @@ enum class FaultReason : std::uint8_t {
       return "tension_infeasible";
     case FaultReason::kExternalStop:
       return "external_stop";
+    case FaultReason::kDeadlineMiss:
+      return "deadline_miss";
   }
   return "unknown";
 }
@@ -110,6 +113,8 @@ enum class FaultReason : std::uint8_t {
       return "torque not realisable within the tension bounds";
     case FaultReason::kExternalStop:
       return "external stop requested";
+    case FaultReason::kDeadlineMiss:
+      return "control period missed its deadline too often (real-time budget)";
   }
   return "unknown";
 }

@@ -131,13 +131,23 @@ class LoopSafetySupervisor {
     }
     fb.data_invalid = r.check == FeedbackCheck::kLegInvalid;
     fb.desired_position_rad = r.desired_position_rad;
-    const SafetyVerdict v = core_.check_feedback(fb);
+    SafetyVerdict v = core_.check_feedback(fb);
+    if (r.check == FeedbackCheck::kOk && !r.first_period && have_first_sequence_ && r.block &&
+        static_cast<std::uint32_t>(r.block->sequence_echo) -
+                static_cast<std::uint32_t>(first_sequence_) <
+            0x80000000u)
+      echo_seen_ = true;
+    if (v == SafetyVerdict::kProceed && hold_) v = SafetyVerdict::kSafeOutput;
     controller_runs_ = v == SafetyVerdict::kProceed && r.check == FeedbackCheck::kOk;
     return decide(v);
   }
 
   [[nodiscard]] SupervisorDecision on_command(const CommandReview<Scalar>& c) noexcept {
     core_.on_sequence_sent(c.sequence);
+    if (!have_first_sequence_) {
+      first_sequence_ = c.sequence;
+      have_first_sequence_ = true;
+    }
     if (!controller_runs_ || core_.faulted())
       return decide(core_.faulted() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed);
     SafetyVerdict v = SafetyVerdict::kProceed;
@@ -157,6 +167,22 @@ class LoopSafetySupervisor {
   /// Operator stop: latches kExternalStop; the next decision freezes learning
   /// and asks for the safe output (before the controller runs again).
   [[nodiscard]] SafetyVerdict trip() noexcept { return core_.trip(FaultReason::kExternalStop); }
+  /// Latches `reason` (e.g. kDeadlineMiss from the session's pacing) with a detail code.
+  [[nodiscard]] SafetyVerdict trip(FaultReason reason, int detail_code) noexcept {
+    return core_.trip(reason, detail_code);
+  }
+
+  /// Hold: answer kSafeOutput (every rope at T_min, controller skipped, no
+  /// fault) while every check still runs, so a frozen or failing PLC still
+  /// latches. The session holds while idle, done, and until the PLC has echoed
+  /// one of its commands (echo_seen()).
+  void set_hold(bool hold) noexcept { hold_ = hold; }
+  bool holding() const noexcept { return hold_; }
+  /// The PLC has echoed a command written through this supervisor's loop
+  /// (fresh feedback whose sequence echo is at or after the first sequence
+  /// sent): until then the PLC may be frozen, and nothing but the preload
+  /// should go out.
+  bool echo_seen() const noexcept { return echo_seen_; }
 
   bool faulted() const noexcept { return core_.faulted(); }
   const FaultRecord<Scalar>& fault() const noexcept { return core_.fault(); }
@@ -181,6 +207,10 @@ class LoopSafetySupervisor {
   Core core_;
   bool signal_plc_{false};
   bool controller_runs_{false};
+  bool hold_{false};
+  bool echo_seen_{false};
+  bool have_first_sequence_{false};
+  std::int32_t first_sequence_{0};
 };
 
 /// LoopSafetySupervisor sup(controller.trajectory(), config): Scalar from the trajectory.

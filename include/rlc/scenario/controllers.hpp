@@ -10,6 +10,7 @@
 #include "rlc/core/validation.hpp"
 #include "rlc/model/leg_model.hpp"
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -67,28 +68,35 @@ inline std::string registered_controller_names() {
   return label;
 }
 
-/// Builds the controller `scenario.controller.type` names on `trajectory` and
-/// calls f(controller); returns what f returns. ConfigError for an unknown name.
-template <typename ScenarioT, typename Trajectory, typename F>
-bool with_controller(const ScenarioT& scenario, const Trajectory& trajectory, F&& f) {
+/// Calls f(entry) with the registry entry `scenario.controller.type` names
+/// and returns what f returns (f must return the same type for every entry).
+/// ConfigError for an unknown name.
+template <typename ScenarioT, typename F>
+auto with_controller_entry(const ScenarioT& scenario, F&& f) {
   const std::string& name = scenario.controller.type;
   if (!is_registered_controller(name))
     detail::throw_config_error(
         "controller.type", name,
         "unknown controller (expected " + registered_controller_names() + ")");
-  bool result = false;
-  std::apply(
-      [&](const auto&... e) {
-        (
-            [&] {
-              if (e.name != name) return;
-              auto controller = e.make(scenario, trajectory);
-              result = f(controller);
-            }(),
-            ...);
-      },
-      kControllers);
-  return result;
+  using Result = decltype(f(std::get<0>(kControllers)));
+  if constexpr (std::is_void_v<Result>) {
+    std::apply([&](const auto&... e) { ((e.name == name ? (f(e), 0) : 0), ...); }, kControllers);
+  } else {
+    std::optional<Result> result;
+    std::apply([&](const auto&... e) { ((e.name == name ? (result.emplace(f(e)), 0) : 0), ...); },
+               kControllers);
+    return std::move(*result);
+  }
+}
+
+/// Builds the controller `scenario.controller.type` names on `trajectory` and
+/// calls f(controller); returns what f returns. ConfigError for an unknown name.
+template <typename ScenarioT, typename Trajectory, typename F>
+bool with_controller(const ScenarioT& scenario, const Trajectory& trajectory, F&& f) {
+  return with_controller_entry(scenario, [&](const auto& entry) -> bool {
+    auto controller = entry.make(scenario, trajectory);
+    return f(controller);
+  });
 }
 
 }  // namespace rlc

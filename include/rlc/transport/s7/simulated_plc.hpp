@@ -205,6 +205,9 @@ class SimulatedPlc {
   void inject_spike(int joint, Scalar delta_rad) noexcept {
     if (joint >= 0 && joint < 2) spike_[joint] += delta_rad;
   }
+  /// Opens (true) or closes the emergency-stop chain: the feedback's
+  /// status_word carries kEmergencyStop and fault_bits plc_fault::kEmergencyStop.
+  void set_emergency_stop(bool open) noexcept { estop_ = open; }
   /// The next `n` feedback blocks carry a NaN REAL as leg 0's hip angle.
   void inject_nan(int n = 1) noexcept { nan_reads_ = n > 0 ? n : 0; }
   /// D(φ) of the plant is multiplied by `scale` from now on (1 = nominal).
@@ -226,6 +229,7 @@ class SimulatedPlc {
     commands_ = 0;
     clamped_ = false;
     frozen_ = false;
+    estop_ = false;
     drop_replies_ = drop_commands_ = nan_reads_ = 0;
     spike_.setZero();
     plant_.set_disturbance_scale(Scalar(1));
@@ -291,9 +295,10 @@ class SimulatedPlc {
     if (mode_ == PlcMode::kTorque && received_.fault_bits == 0) status |= plc_status::kTorqueActive;
     if (clamped_) status |= plc_status::kSetpointClamped;
     if (fault_bits_ != 0) status |= plc_status::kFault;
+    if (estop_) status |= plc_status::kEmergencyStop;
     fb.status_word = status;
     fb.leg_valid_mask = 1u;
-    fb.fault_bits = fault_bits_;
+    fb.fault_bits = fault_bits_ | (estop_ ? plc_fault::kEmergencyStop : 0u);
     const Vector2 q = plant_.position_rad(), dq = plant_.velocity_rad_s();
     auto& leg = fb.leg[0];
     if (noise_.enabled()) {
@@ -325,6 +330,7 @@ class SimulatedPlc {
   std::uint64_t commands_{0};
   bool clamped_{false};
   bool frozen_{false};
+  bool estop_{false};
   int drop_replies_{0};
   int drop_commands_{0};
   int nan_reads_{0};

@@ -1,0 +1,11 @@
+// The therapy session component: TherapySession (the supervised, paced, logged
+// loop that drives the robot), its states and commands, the log, the mailbox
+// and the status snapshot. Needs threads (link rlc::session). A session from a
+// scenario: scenario/session.hpp.
+#pragma once
+
+#include "rlc/session/seqlock.hpp"
+#include "rlc/session/session_log.hpp"
+#include "rlc/session/session_state.hpp"
+#include "rlc/session/spsc_ring.hpp"
+#include "rlc/session/therapy_session.hpp"

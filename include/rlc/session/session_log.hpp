@@ -1,0 +1,238 @@
+// Session log: one record per control period, pushed by the real-time thread
+// into an SpscRing and written by a writer thread to a CSV file.
+//
+// The real-time side (push) never blocks, allocates or does I/O: a full ring
+// drops the record and counts it (dropped()). The writer thread drains the
+// ring every millisecond; request_flush() (real time, e.g. at a fault) asks
+// it to flush and fsync once it has drained. The file is written as
+// PATH.partial and renamed to PATH by close() only when every write, the
+// fsync and the close succeeded, so a file under the final name is always
+// complete; a failed log keeps the .partial name and close() says why.
+//
+// Columns (SI units, joint order hip, knee; ropes 0..5 of leg 0):
+//   period, time_s, phase, state, theta_{hip,knee}_rad, dtheta_{hip,knee}_rad_s,
+//   theta_d_{hip,knee}_rad, e_f_{hip,knee}_rad, tau_{hip,knee}_nm,
+//   tension_{0..5}_n, safe_output, loop_status, control_status,
+//   tension_status, read_status, write_status, fault_reason
+// Statuses are written by name (to_string of their enums); a gap in `period`
+// is where records were dropped.
+#pragma once
+
+#include "rlc/cable/tension_result.hpp"
+#include "rlc/control/types.hpp"
+#include "rlc/loop/control_loop.hpp"
+#include "rlc/safety/fault.hpp"
+#include "rlc/session/session_state.hpp"
+#include "rlc/session/spsc_ring.hpp"
+#include "rlc/transport/status.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace rlc {
+
+/// One period of the session, as logged (double whatever the controller's Scalar).
+struct SessionLogRecord {
+  std::uint64_t period{0};
+  double time_s{0};
+  double phase{0};
+  std::array<double, 2> position_rad{};
+  std::array<double, 2> velocity_rad_s{};
+  std::array<double, 2> desired_position_rad{};
+  std::array<double, 2> e_f_rad{};
+  std::array<double, 2> torque_nm{};
+  std::array<double, 6> tension_n{};
+  std::uint8_t state{0};
+  std::uint8_t safe_output{0};
+  std::uint8_t loop_status{0};
+  std::uint8_t control_status{0};
+  std::uint8_t tension_status{0};
+  std::uint8_t read_status{0};
+  std::uint8_t write_status{0};
+  std::uint8_t fault_reason{0};
+};
+
+/// Thrown by SessionLog's constructor and close() (configuration side).
+class SessionLogError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class SessionLog {
+ public:
+  /// Opens PATH.partial (SessionLogError naming the path and the OS reason),
+  /// writes the header and starts the writer thread. `capacity`: records the
+  /// ring holds (power of two; 2^14 ≈ 16 s at 1 kHz).
+  SessionLog(std::string path, std::size_t capacity = std::size_t(1) << 14)
+      : path_(std::move(path)),
+        partial_(path_ + ".partial"),
+        ring_(capacity, "session.log_capacity") {
+    fd_ = ::open(partial_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) fail("cannot create", errno);
+    write_text(
+        "period,time_s,phase,state,theta_hip_rad,theta_knee_rad,dtheta_hip_rad_s,"
+        "dtheta_knee_rad_s,theta_d_hip_rad,theta_d_knee_rad,e_f_hip_rad,e_f_knee_rad,"
+        "tau_hip_nm,tau_knee_nm,tension_0_n,tension_1_n,tension_2_n,tension_3_n,tension_4_n,"
+        "tension_5_n,safe_output,loop_status,control_status,tension_status,read_status,"
+        "write_status,fault_reason\n");
+    if (error_ != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      fail("cannot write", error_);
+    }
+    writer_ = std::thread([this] { drain_loop(); });
+  }
+  SessionLog(const SessionLog&) = delete;
+  SessionLog& operator=(const SessionLog&) = delete;
+  ~SessionLog() {
+    if (writer_.joinable()) {
+      try {
+        close();
+      } catch (...) {  // a destructor cannot report; close() explicitly to know
+      }
+    }
+  }
+
+  /// Real-time side: queue one record; false (counted in dropped()) when full.
+  bool push(const SessionLogRecord& r) noexcept {
+    if (ring_.try_push(r)) return true;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  /// Real-time side: ask the writer to flush and fsync after its next drain.
+  void request_flush() noexcept { flush_requested_.store(true, std::memory_order_release); }
+
+  /// Stops the writer after it wrote every queued record, fsyncs, closes and
+  /// renames PATH.partial → PATH. Throws SessionLogError on any failure (the
+  /// .partial file stays). Idempotent.
+  void close() {
+    if (writer_.joinable()) {
+      stop_.store(true, std::memory_order_release);
+      writer_.join();
+    }
+    if (fd_ >= 0) {
+      if (error_ == 0 && ::fsync(fd_) != 0) error_ = errno;
+      if (::close(fd_) != 0 && error_ == 0) error_ = errno;
+      fd_ = -1;
+      if (error_ == 0 && std::rename(partial_.c_str(), path_.c_str()) != 0) error_ = errno;
+      closed_ok_ = error_ == 0;
+    }
+    if (!closed_ok_) fail("cannot write", error_);
+  }
+
+  std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+  std::uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
+  /// errno of the first failed write (0: none so far).
+  int error() const noexcept { return error_atomic_.load(std::memory_order_relaxed); }
+  /// Flushes completed (request_flush answered).
+  std::uint64_t flushes() const noexcept { return flushes_.load(std::memory_order_acquire); }
+  const std::string& path() const noexcept { return path_; }
+  std::size_t capacity() const noexcept { return ring_.capacity(); }
+
+ private:
+  [[noreturn]] void fail(const char* what, int err) const {
+    throw SessionLogError("rlc: session log: " + std::string(what) + " '" + partial_ +
+                          "': " + std::strerror(err));
+  }
+
+  void write_text(const char* p, std::size_t n) {
+    while (n > 0 && error_ == 0) {
+      const ssize_t w = ::write(fd_, p, n);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        error_ = errno;
+        error_atomic_.store(error_, std::memory_order_relaxed);
+        return;
+      }
+      p += w;
+      n -= static_cast<std::size_t>(w);
+    }
+  }
+  void write_text(const char* s) { write_text(s, std::strlen(s)); }
+
+  // Writer thread: batches records into a text buffer, one write per batch.
+  void drain_loop() {
+    std::string text;
+    text.reserve(1 << 16);
+    SessionLogRecord r;
+    for (;;) {
+      const bool stopping = stop_.load(std::memory_order_acquire);
+      const bool flush = flush_requested_.exchange(false, std::memory_order_acq_rel);
+      std::uint64_t n = 0;
+      while (ring_.try_pop(r)) {
+        append(text, r);
+        ++n;
+        if (text.size() > (1 << 16) - 512) {
+          write_text(text.data(), text.size());
+          text.clear();
+        }
+      }
+      write_text(text.data(), text.size());
+      text.clear();
+      written_.fetch_add(n, std::memory_order_relaxed);
+      if (flush) {
+        if (error_ == 0 && ::fsync(fd_) != 0) error_ = errno;
+        flushes_.fetch_add(1, std::memory_order_release);
+      }
+      if (stopping) return;  // the ring was drained after stop_ was seen
+      if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+
+  static std::string_view state_name(const SessionLogRecord& r) noexcept {
+    return to_string(static_cast<SessionState>(r.state));
+  }
+  static void append(std::string& out, const SessionLogRecord& r) {
+    char buf[640];
+    int len = std::snprintf(buf, sizeof buf, "%llu,%.9g,%.9g,%.*s",
+                            static_cast<unsigned long long>(r.period), r.time_s, r.phase,
+                            int(state_name(r).size()), state_name(r).data());
+    const auto num = [&](double v) {
+      len += std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%.9g", v);
+    };
+    const auto name = [&](std::string_view s) {
+      len +=
+          std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%.*s", int(s.size()), s.data());
+    };
+    for (const auto* a :
+         {&r.position_rad, &r.velocity_rad_s, &r.desired_position_rad, &r.e_f_rad, &r.torque_nm})
+      for (double v : *a) num(v);
+    for (double v : r.tension_n) num(v);
+    len += std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%d", int(r.safe_output));
+    name(to_string(static_cast<LoopStatus>(r.loop_status)));
+    name(to_string(static_cast<ControlStatus>(r.control_status)));
+    name(to_string(static_cast<TensionStatus>(r.tension_status)));
+    name(to_string(static_cast<TransportStatus>(r.read_status)));
+    name(to_string(static_cast<TransportStatus>(r.write_status)));
+    name(to_string(static_cast<FaultReason>(r.fault_reason)));
+    out.append(buf, std::size_t(len));
+    out.push_back('\n');
+  }
+
+  std::string path_;
+  std::string partial_;
+  SpscRing<SessionLogRecord> ring_;
+  int fd_{-1};
+  int error_{0};  // writer thread until join, then close()
+  bool closed_ok_{false};
+  std::atomic<int> error_atomic_{0};
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> flush_requested_{false};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint64_t> flushes_{0};
+  std::thread writer_;
+};
+
+}  // namespace rlc

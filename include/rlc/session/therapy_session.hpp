@@ -1,0 +1,646 @@
+// TherapySession: the composition root of everything that runs on the robot —
+// controller on a soft-start reference, bounded tension solver, ControlLoop,
+// LoopSafetySupervisor, operator mailbox, status snapshot, learned profile and
+// session log — and the owner of their lifecycle (states: session_state.hpp).
+//
+// Always supervised: the loop's supervisor is a LoopSafetySupervisor built from
+// the SupervisorConfig passed in (a scenario's [safety] table,
+// scenario/session.hpp); there is no constructor without one.
+//
+// Threads:
+//  - the real-time thread calls step() once per period (or run(), which paces
+//    step() with FixedRateRunner). step() is noexcept and never locks,
+//    allocates or does I/O (tests/session counts allocations);
+//  - ONE operator thread calls post() (lock-free mailbox, drained at the start
+//    of each period), status() (seqlock snapshot, published at the end of
+//    each period) and save_profile_if_ready();
+//  - the log's writer thread (session_log.hpp) writes the per-period records.
+//
+// Per period (step): deadline accounting (a period starting more than
+// late_fraction × dt after its deadline, or deadlines skipped after an
+// overrun, is late; more than max_deadline_misses late periods in a row latch
+// kDeadlineMiss) → operator commands → state logic (hold, soft-start ramp,
+// guidance, learning) → ControlLoop::step → fault detection → ramp advance
+// and transitions → per-cycle RMS → log record → status snapshot.
+//
+// Soft start blends from the MEASURED posture (the last feedback when the
+// ramp begins) onto the gait with the quintic smoothstep of soft_start.hpp;
+// the guidance (learned feed-forward and robust term) is ramped with it and
+// learning is frozen until the leg is on the gait. The ramp begins only when
+// the PLC has echoed a command the session wrote (LoopSafetySupervisor::
+// echo_seen): against a frozen PLC nothing but the preload ever goes out and
+// the stale-feedback watchdog latches the fault.
+//
+// Learned profile (RLC): loaded by the constructor when the file exists and
+// SessionConfig::fresh_start is false — refused whole (ProfileError naming
+// the mismatch) when it does not match the controller's gait, basis size or
+// joint count, or the patient id. On entering done or fault the real-time
+// thread copies k̂ and L̂ into a buffer allocated at construction; the
+// operator thread saves it with save_profile_if_ready() (temporary file +
+// rename: a crash never leaves a half-written profile).
+#pragma once
+
+#include "rlc/cable/rope_geometry.hpp"
+#include "rlc/learning/learned_profile.hpp"
+#include "rlc/loop/control_loop.hpp"
+#include "rlc/loop/soft_start.hpp"
+#include "rlc/runtime/fixed_rate_runner.hpp"
+#include "rlc/safety/loop_supervisor.hpp"
+#include "rlc/session/seqlock.hpp"
+#include "rlc/session/session_log.hpp"
+#include "rlc/session/session_state.hpp"
+#include "rlc/session/spsc_ring.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace rlc {
+
+/// Session settings that are not the controller's, the loop's or the
+/// supervisor's (those come with their own configs).
+struct SessionConfig {
+  double ramp_s{4.0};          ///< soft start and soft stop duration (s), > 0
+  double guidance{1.0};        ///< guidance on the gait, [0, 1]; changes are ramped
+  int max_deadline_misses{3};  ///< late periods in a row tolerated; one more latches
+  double late_fraction{0.5};   ///< late: start > late_fraction × dt after the deadline, (0, 1]
+  std::string patient_id{};    ///< written into the profile; a loaded profile must match
+  /// Learned profile file ("" = none). Loaded by the constructor when it exists
+  /// (unless fresh_start), saved by save_profile_if_ready() at done and fault.
+  std::string profile_path{};
+  bool fresh_start{false};  ///< ignore an existing profile (the next save replaces it)
+  std::string log_path{};   ///< per-period CSV log ("" = none)
+  std::size_t log_capacity{std::size_t(1) << 14};  ///< log ring records (power of two)
+  std::size_t mailbox_capacity{64};                ///< operator commands queued (power of two)
+  bool stop_on_fault{true};                        ///< run() returns on a latched fault
+
+  void validate() const {
+    require_positive("session.ramp_s", ramp_s);
+    require_in_range("session.guidance", guidance, 0.0, 1.0);
+    if (max_deadline_misses < 0)
+      detail::throw_config_error("session.max_deadline_misses", max_deadline_misses,
+                                 "must be >= 0");
+    if (!(late_fraction > 0 && late_fraction <= 1))
+      detail::throw_config_error("session.late_fraction", late_fraction, "must lie in (0, 1]");
+  }
+};
+
+/// What the operator sees, published once per period (trivially copyable).
+struct SessionStatus {
+  SessionState state{SessionState::kIdle};
+  std::uint64_t period{0};  ///< periods run
+  std::int64_t cycle{0};    ///< gait cycle
+  double phase{0}, time_s{0}, speed_factor{0}, target_speed{0}, guidance{0};
+  bool learning_frozen{true};
+  bool awaiting_echo{true};  ///< no command echoed by the PLC yet: preload only
+  bool profile_loaded{false};
+  std::int64_t cycles_completed{0};                    ///< gait cycles with an RMS below
+  std::array<double, 2> last_cycle_rms_rad{};          ///< RMS of θ − θ_d over the last cycle
+  SessionState last_cycle_state{SessionState::kIdle};  ///< state at the end of that cycle
+  std::array<double, 6> tension_n{};                   ///< written last period (N)
+  FaultReason fault_reason{FaultReason::kNone};
+  int fault_index{-1}, fault_detail{0};
+  double fault_value{0}, fault_limit{0};
+  std::int64_t fault_period{-1};
+  double fault_time_s{0};  ///< gait clock time of the period that latched
+  std::uint64_t late_periods{0}, skipped_deadlines{0};
+  int consecutive_late{0};
+  double max_latency_ns{0};
+  std::uint32_t last_command_id{0};
+  OperatorCommandKind last_command{OperatorCommandKind::kStart};
+  CommandStatus last_command_status{CommandStatus::kAccepted};
+  std::uint64_t commands_handled{0};
+  std::uint64_t safe_output_periods{0};
+  std::uint64_t log_dropped{0};
+  LoopStatus last_loop_status{LoopStatus::kOk};
+  std::uint64_t profiles_ready{0};  ///< learned states handed to the operator thread
+
+  /// The latched fault as a FaultRecord (its message() for logs; allocates).
+  FaultRecord<double> fault() const {
+    return {fault_reason, fault_index, fault_value, fault_limit, fault_period, fault_detail};
+  }
+};
+
+/// The controller's reference: the gait blended with the resting posture
+/// (soft_start_blend), both read through pointers into the session so that the
+/// session can set the resting posture to the measured one when a ramp begins.
+template <typename Scalar, int Dof, typename Gait>
+class SessionTrajectory {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Dof, 1>;
+  using Point = TrajectoryPoint<Scalar, Dof>;
+
+  SessionTrajectory(const Gait& gait, const Vector* rest_position_rad,
+                    const GaitTransition<Scalar>* transition)
+      : gait_(gait), rest_(rest_position_rad), transition_(transition) {}
+
+  Point at_phase(Scalar phase, Scalar speed_factor = Scalar(1)) const noexcept {
+    return soft_start_blend(gait_.at_phase(phase, speed_factor), *rest_, *transition_);
+  }
+  Scalar omega_rad_s() const noexcept { return Scalar(gait_.omega_rad_s()); }
+  const Gait& gait() const noexcept { return gait_; }
+  const Vector& rest_position_rad() const noexcept { return *rest_; }
+
+ private:
+  Gait gait_;
+  const Vector* rest_;
+  const GaitTransition<Scalar>* transition_;
+};
+
+/// One period as the session ran it.
+template <typename Scalar>
+struct SessionStep {
+  LoopReport<Scalar> loop;
+  SessionState state{SessionState::kIdle};  ///< after the period
+  bool late{false};                         ///< deadline accounting called it late
+};
+
+/// `Gait`: the gait trajectory (JointTrajectory). `Controller`: a
+/// JointController on SessionTrajectory<Scalar, 2, Gait>. `Solver`: a tension
+/// solver (bounded). `Transport`: PlcTransport (S7Transport, SimulatedPlc).
+template <typename Gait, typename Controller, typename Solver, typename Transport>
+class TherapySession {
+ public:
+  using Scalar = typename Controller::Vector::Scalar;
+  using Vector = Eigen::Matrix<Scalar, kJointsPerLeg, 1>;
+  using Trajectory = SessionTrajectory<Scalar, kJointsPerLeg, Gait>;
+  using Supervisor = LoopSafetySupervisor<Scalar>;
+  using Loop = ControlLoop<Controller, Solver, Transport, Supervisor>;
+  using Geometry = RopeGeometry<Scalar, kRopesPerLeg>;
+
+  static constexpr bool kLearns = requires(Controller & c) { c.disturbance_learner(); };
+
+  /// Builds everything; `make(trajectory)` returns the controller on the
+  /// session's reference. Throws ConfigError (naming the field), ProfileError
+  /// (a profile that does not match) or SessionLogError (log not writable).
+  template <typename MakeController>
+  TherapySession(const Gait& gait, MakeController&& make, const Solver& solver,
+                 Transport& transport, const Geometry& geometry,
+                 const ControlLoopConfig<Scalar>& loop_config,
+                 const SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>& supervisor_config,
+                 const SessionConfig& config)
+      : config_(validated(config)),
+        transition_(Scalar(config.ramp_s), Scalar(config.guidance)),
+        rest_(gait.at_phase(loop_config.start_phase, loop_config.speed_factor).position),
+        controller_(make(Trajectory(gait, &rest_, &transition_))),
+        solver_(solver),
+        loop_(controller_, solver_, transport, geometry, loop_config,
+              checked_supervisor(controller_.trajectory(), supervisor_config, loop_config)),
+        mailbox_(config.mailbox_capacity, "session.mailbox_capacity"),
+        guidance_target_(Scalar(config.guidance)),
+        dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)) {
+    loop_.supervisor().set_hold(true);
+    if constexpr (kLearns) {
+      const auto& k = controller_.disturbance_learner().coefficients();
+      profile_k_.assign(static_cast<std::size_t>(k.size()), 0.0);
+      if (!config_.profile_path.empty() && !config_.fresh_start &&
+          std::filesystem::exists(config_.profile_path)) {
+        load_profile_into(controller_, config_.profile_path, config_.patient_id);
+        profile_loaded_ = true;
+      }
+    } else if (!config_.profile_path.empty()) {
+      detail::throw_config_error("session.profile_path", config_.profile_path,
+                                 "this controller learns nothing: no profile to load or save");
+    }
+    if (!config_.log_path.empty())
+      log_ = std::make_unique<SessionLog>(config_.log_path, config_.log_capacity);
+    sync_controller();
+    publish(LoopReport<Scalar>{});
+  }
+  TherapySession(const TherapySession&) = delete;
+  TherapySession& operator=(const TherapySession&) = delete;
+
+  // --- real-time thread ------------------------------------------------------
+
+  /// One period. `info` (from FixedRateRunner) sets the transport deadlines
+  /// (read by half a period, write by 0.9 of it after the deadline) and the
+  /// deadline accounting; without it the loop's io_timeout from now applies.
+  [[nodiscard]] SessionStep<Scalar> step(const PeriodInfo* info = nullptr) noexcept {
+    SessionStep<Scalar> out;
+    if (info) out.late = account_deadline(*info);
+    OperatorCommand cmd;
+    while (mailbox_.try_pop(cmd)) handle(cmd);
+    prepare_period();
+    if (info) {
+      const Deadline d{std::chrono::nanoseconds(info->deadline_ns)};
+      out.loop = loop_.step(d + std::chrono::nanoseconds(dt_ns_ / 2),
+                            d + std::chrono::nanoseconds(dt_ns_ * 9 / 10));
+    } else {
+      out.loop = loop_.step();
+    }
+    finish_period(out.loop);
+    out.state = state_;
+    return out;
+  }
+
+  /// Applies one operator command now (the real-time thread's own use, and
+  /// tests; other threads post()).
+  CommandStatus handle(const OperatorCommand& c) noexcept {
+    const CommandStatus s = apply(c);
+    last_command_ = c;
+    last_command_status_ = s;
+    ++commands_handled_;
+    return s;
+  }
+
+  /// Paces step() with FixedRateRunner (period = the loop's dt) on the calling
+  /// thread until done, a fault (SessionConfig::stop_on_fault), `*stop`, or
+  /// `max_periods` (≤ 0: no limit). Throws ConfigError for a runner period
+  /// other than dt. The runner's realtime_status() says what SCHED_FIFO and
+  /// mlockall requests were granted.
+  struct RunResult {
+    TimingStats timing;
+    RealtimeStatus realtime;
+  };
+  RunResult run(RunnerConfig runner, std::int64_t max_periods = 0,
+                const std::atomic<bool>* stop = nullptr) {
+    if (runner.period.count() != dt_ns_)
+      detail::throw_config_error(
+          "runner.period_ns", runner.period.count(),
+          "must equal the control period dt (" + std::to_string(dt_ns_) + " ns)");
+    FixedRateRunner r(runner);
+    const TimingStats t = r.run(
+        [this](const PeriodInfo& p) noexcept {
+          (void)step(&p);
+          return !finished();
+        },
+        max_periods, stop);
+    return {t, r.realtime_status()};
+  }
+
+  /// Done, or faulted with stop_on_fault.
+  bool finished() const noexcept {
+    return state_ == SessionState::kDone ||
+           (state_ == SessionState::kFault && config_.stop_on_fault);
+  }
+
+  // --- operator thread ---------------------------------------------------------
+
+  /// Queues a command for the next period; kMailboxFull when it cannot.
+  /// The answer appears in status().last_command_status with its id.
+  [[nodiscard]] CommandStatus post(const OperatorCommand& c) noexcept {
+    return mailbox_.try_push(c) ? CommandStatus::kAccepted : CommandStatus::kMailboxFull;
+  }
+  /// The snapshot of the last period (lock-free, consistent).
+  SessionStatus status() const noexcept { return snapshot_.read(); }
+
+  /// Saves the learned state the real-time thread handed over at done or at a
+  /// fault (atomically: temporary file + rename). True when a profile was
+  /// saved; false when none is waiting. Throws ProfileError on I/O failure.
+  bool save_profile_if_ready(double learned_time_s = 0) {
+    if constexpr (!kLearns) {
+      return false;
+    } else {
+      if (config_.profile_path.empty() || profile_ready_.load(std::memory_order_acquire) == 0)
+        return false;
+      LearnedProfile p;
+      p.patient_id = config_.patient_id;
+      p.dof = kJointsPerLeg;
+      p.basis_size = static_cast<int>(profile_k_.size()) / kJointsPerLeg;
+      p.omega_rad_s = double(controller_.trajectory().omega_rad_s());
+      p.learned_time_s = learned_time_s;
+      p.k_hat = profile_k_;
+      p.l_hat = profile_l_;
+      profile_ready_.store(0, std::memory_order_release);  // the copy is ours now
+      save_profile(config_.profile_path, p);
+      return true;
+    }
+  }
+
+  /// After the real-time thread stopped: saves a waiting profile and closes the
+  /// log (complete and renamed). Tries both; throws std::runtime_error naming
+  /// every failure.
+  void close(double learned_time_s = 0) {
+    std::string errors;
+    try {
+      (void)save_profile_if_ready(learned_time_s);
+    } catch (const std::exception& e) {
+      errors += e.what();
+    }
+    if (log_) {
+      try {
+        log_->close();
+      } catch (const std::exception& e) {
+        errors += (errors.empty() ? "" : "; ") + std::string(e.what());
+      }
+    }
+    if (!errors.empty()) throw std::runtime_error(errors);
+  }
+
+  // --- inspection (same thread as step(), or after it stopped) ---------------
+
+  SessionState state() const noexcept { return state_; }
+  Controller& controller() noexcept { return controller_; }
+  const Controller& controller() const noexcept { return controller_; }
+  Loop& loop() noexcept { return loop_; }
+  const Loop& loop() const noexcept { return loop_; }
+  const Supervisor& supervisor() const noexcept { return loop_.supervisor(); }
+  const GaitTransition<Scalar>& transition() const noexcept { return transition_; }
+  const Vector& rest_position_rad() const noexcept { return rest_; }
+  const SessionConfig& config() const noexcept { return config_; }
+  bool profile_loaded() const noexcept { return profile_loaded_; }
+  const SessionLog* log() const noexcept { return log_.get(); }
+
+ private:
+  static const SessionConfig& validated(const SessionConfig& c) {
+    c.validate();
+    return c;
+  }
+
+  // The supervisor must judge the loop's period and write the loop's preload.
+  static Supervisor checked_supervisor(
+      const Trajectory& reference, const SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>& sc,
+      const ControlLoopConfig<Scalar>& lc) {
+    if (!(std::abs(sc.period_s - lc.dt_s) <= Scalar(1e-9) * lc.dt_s))
+      detail::throw_config_error(
+          "supervisor.period_s", sc.period_s,
+          "must equal the loop's dt_s (" + std::to_string(double(lc.dt_s)) + ")");
+    return Supervisor(reference, sc);
+  }
+
+  bool account_deadline(const PeriodInfo& p) noexcept {
+    bool late = double(p.latency.count()) > config_.late_fraction * double(dt_ns_);
+    max_latency_ns_ = std::max(max_latency_ns_, double(p.latency.count()));
+    std::int64_t skipped = 0;
+    if (have_deadline_ && p.deadline_ns - last_deadline_ns_ > dt_ns_)
+      skipped = (p.deadline_ns - last_deadline_ns_) / dt_ns_ - 1;
+    have_deadline_ = true;
+    last_deadline_ns_ = p.deadline_ns;
+    skipped_deadlines_ += static_cast<std::uint64_t>(skipped);
+    consecutive_late_ += static_cast<int>(std::min<std::int64_t>(skipped, 1 << 20));
+    if (late) ++consecutive_late_;
+    if (late || skipped > 0) ++late_periods_;
+    if (consecutive_late_ > config_.max_deadline_misses && !loop_.supervisor().faulted())
+      (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, consecutive_late_);
+    if (!late) consecutive_late_ = 0;
+    return late || skipped > 0;
+  }
+
+  CommandStatus apply(const OperatorCommand& c) noexcept {
+    using K = OperatorCommandKind;
+    const bool running = state_ != SessionState::kDone && state_ != SessionState::kFault;
+    switch (c.kind) {
+      case K::kStart:
+        if (state_ == SessionState::kIdle) {
+          state_ = SessionState::kSoftStart;
+          ramp_started_ = false;
+          return CommandStatus::kAccepted;
+        }
+        if (state_ == SessionState::kSoftStop) {
+          (void)transition_.start();
+          state_ = SessionState::kSoftStart;
+          return CommandStatus::kAccepted;
+        }
+        return CommandStatus::kWrongState;
+      case K::kSoftStop:
+        if (state_ == SessionState::kSoftStart && !ramp_started_) {
+          state_ = SessionState::kIdle;  // nothing has moved yet
+          return CommandStatus::kAccepted;
+        }
+        if (state_ == SessionState::kSoftStart || state_ == SessionState::kTraining) {
+          (void)transition_.stop();
+          state_ = SessionState::kSoftStop;
+          return CommandStatus::kAccepted;
+        }
+        return CommandStatus::kWrongState;
+      case K::kSetSpeed:
+        if (!running) return CommandStatus::kWrongState;
+        return loop_.set_target_speed(Scalar(c.value)) == ClockStatus::kOk
+                   ? CommandStatus::kAccepted
+                   : CommandStatus::kInvalidValue;
+      case K::kSetGuidance:
+        if (!running) return CommandStatus::kWrongState;
+        if (!(c.value >= 0.0 && c.value <= 1.0)) return CommandStatus::kInvalidValue;
+        guidance_target_ = Scalar(c.value);
+        return CommandStatus::kAccepted;
+      case K::kFreezeLearning:
+      case K::kResumeLearning:
+        if (!kLearns) return CommandStatus::kNotLearning;
+        if (!running) return CommandStatus::kWrongState;
+        learning_allowed_ = c.kind == K::kResumeLearning;
+        return CommandStatus::kAccepted;
+      case K::kResetFault:
+        if (state_ != SessionState::kFault) return CommandStatus::kWrongState;
+        loop_.supervisor().reset();
+        transition_.set_resting();
+        ramp_started_ = false;
+        state_ = SessionState::kIdle;
+        return CommandStatus::kAccepted;
+      case K::kEmergencyStop:
+        (void)loop_.supervisor().trip();
+        if (state_ != SessionState::kFault) enter_fault(double(loop_.clock().elapsed_s()));
+        return CommandStatus::kAccepted;
+    }
+    return CommandStatus::kInvalidValue;
+  }
+
+  // Before the loop runs: hold, the start of a ramp, guidance and learning.
+  void prepare_period() noexcept {
+    if (state_ == SessionState::kSoftStart && !ramp_started_ && loop_.supervisor().echo_seen()) {
+      const Vector measured = loop_.feedback().leg[0].joint_angle_rad;
+      if (measured.allFinite()) rest_ = measured;
+      (void)transition_.start();
+      ramp_started_ = true;
+    }
+    const bool moving = state_ == SessionState::kTraining || state_ == SessionState::kSoftStop ||
+                        (state_ == SessionState::kSoftStart && ramp_started_);
+    loop_.supervisor().set_hold(!moving);
+    // Guidance changes at most 1/ramp_s per second (no step in the feed-forward).
+    const Scalar step = Scalar(double(loop_.config().dt_s) / config_.ramp_s);
+    const Scalar g = transition_.walking_guidance();
+    const Scalar next = g + std::clamp(guidance_target_ - g, -step, step);
+    (void)transition_.set_walking_guidance(next);
+    sync_controller();
+  }
+
+  void sync_controller() noexcept {
+    if constexpr (requires { controller_.set_guidance(Scalar(0)); })
+      (void)controller_.set_guidance(transition_.guidance());
+    const bool learn = state_ == SessionState::kTraining && learning_allowed_ &&
+                       transition_.mode() == GaitMode::kWalking && !loop_.supervisor().faulted();
+    controller_.set_learning_frozen(!learn);
+  }
+
+  void finish_period(const LoopReport<Scalar>& r) noexcept {
+    if (loop_.supervisor().faulted() && state_ != SessionState::kFault) {
+      enter_fault(double(r.time_s));
+    } else if (state_ == SessionState::kSoftStart && ramp_started_) {
+      transition_.advance(loop_.config().dt_s);
+      if (transition_.mode() == GaitMode::kWalking) state_ = SessionState::kTraining;
+    } else if (state_ == SessionState::kSoftStop) {
+      transition_.advance(loop_.config().dt_s);
+      if (transition_.mode() == GaitMode::kResting) {
+        state_ = SessionState::kDone;
+        loop_.supervisor().set_hold(true);
+        profile_pending_ = true;
+      }
+    }
+    hand_over_profile();
+    safe_periods_ += r.safe_output;
+    // Per-cycle RMS of θ − θ_d (the reference the controller tracked).
+    if (r.cycle != rms_cycle_) {
+      if (rms_count_ > 0) {
+        for (int j = 0; j < 2; ++j)
+          last_rms_[std::size_t(j)] = std::sqrt(rms_sum_[j] / double(rms_count_));
+        ++cycles_completed_;
+        last_cycle_state_ = state_;
+      }
+      rms_sum_.setZero();
+      rms_count_ = 0;
+      rms_cycle_ = r.cycle;
+    }
+    if (r.position_rad.allFinite()) {
+      rms_sum_ += (r.position_rad - r.desired_position_rad).template cast<double>().cwiseAbs2();
+      ++rms_count_;
+    }
+    if (log_) log_->push(record(r));
+    publish(r);
+  }
+
+  void enter_fault(double time_s) noexcept {
+    state_ = SessionState::kFault;
+    fault_time_s_ = time_s;
+    controller_.set_learning_frozen(true);
+    loop_.supervisor().set_hold(true);
+    profile_pending_ = true;
+    if (log_) log_->request_flush();
+  }
+
+  // Copies k̂, L̂ into the preallocated buffer when the operator thread is not reading it.
+  void hand_over_profile() noexcept {
+    if constexpr (kLearns) {
+      if (!profile_pending_ || profile_ready_.load(std::memory_order_acquire) != 0) return;
+      const auto& k = controller_.disturbance_learner().coefficients();
+      for (Eigen::Index j = 0; j < k.cols(); ++j)
+        for (Eigen::Index i = 0; i < k.rows(); ++i)
+          profile_k_[static_cast<std::size_t>(j * k.rows() + i)] = double(k(i, j));
+      const auto& l = controller_.impedance_law().estimate();
+      for (int c = 0; c < 4; ++c) profile_l_[std::size_t(c)] = double(l[c]);
+      profile_pending_ = false;
+      ++profiles_ready_;
+      profile_ready_.store(1, std::memory_order_release);
+    } else {
+      profile_pending_ = false;
+    }
+  }
+
+  SessionLogRecord record(const LoopReport<Scalar>& r) const noexcept {
+    SessionLogRecord rec;
+    rec.period = r.period;
+    rec.time_s = double(r.time_s);
+    rec.phase = double(r.phase);
+    for (std::size_t j = 0; j < 2; ++j) {
+      const auto i = Eigen::Index(j);
+      rec.position_rad[j] = double(r.position_rad[i]);
+      rec.velocity_rad_s[j] = double(r.velocity_rad_s[i]);
+      rec.desired_position_rad[j] = double(r.desired_position_rad[i]);
+      rec.e_f_rad[j] = double(r.e_f_rad[i]);
+      rec.torque_nm[j] = double(r.torque_nm[i]);
+    }
+    for (std::size_t i = 0; i < 6; ++i) rec.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    rec.state = static_cast<std::uint8_t>(state_);
+    rec.safe_output = r.safe_output;
+    rec.loop_status = static_cast<std::uint8_t>(r.status);
+    rec.control_status = static_cast<std::uint8_t>(r.control_status);
+    rec.tension_status = static_cast<std::uint8_t>(r.tension_status);
+    rec.read_status = static_cast<std::uint8_t>(r.read_status);
+    rec.write_status = static_cast<std::uint8_t>(r.write_status);
+    rec.fault_reason = static_cast<std::uint8_t>(loop_.supervisor().fault().reason);
+    return rec;
+  }
+
+  void publish(const LoopReport<Scalar>& r) noexcept {
+    SessionStatus s;
+    s.state = state_;
+    s.period = loop_.periods();
+    s.cycle = loop_.clock().cycle();
+    s.phase = double(loop_.clock().phase());
+    s.time_s = double(loop_.clock().elapsed_s());
+    s.speed_factor = double(loop_.clock().speed_factor());
+    s.target_speed = double(loop_.target_speed());
+    s.guidance = double(transition_.guidance());
+    if constexpr (requires { controller_.learning_frozen(); })
+      s.learning_frozen = controller_.learning_frozen();
+    s.awaiting_echo = !loop_.supervisor().echo_seen();
+    s.profile_loaded = profile_loaded_;
+    s.cycles_completed = cycles_completed_;
+    s.last_cycle_rms_rad = last_rms_;
+    s.last_cycle_state = last_cycle_state_;
+    for (std::size_t i = 0; i < 6; ++i) s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    const auto& f = loop_.supervisor().fault();
+    s.fault_reason = f.reason;
+    s.fault_index = f.index;
+    s.fault_detail = f.detail;
+    s.fault_value = double(f.value);
+    s.fault_limit = double(f.limit);
+    s.fault_period = f.period;
+    s.fault_time_s = fault_time_s_;
+    s.late_periods = late_periods_;
+    s.skipped_deadlines = skipped_deadlines_;
+    s.consecutive_late = consecutive_late_;
+    s.max_latency_ns = max_latency_ns_;
+    s.last_command_id = last_command_.id;
+    s.last_command = last_command_.kind;
+    s.last_command_status = last_command_status_;
+    s.commands_handled = commands_handled_;
+    s.safe_output_periods = safe_periods_;
+    s.log_dropped = log_ ? log_->dropped() : 0;
+    s.last_loop_status = r.status;
+    s.profiles_ready = profiles_ready_;
+    snapshot_.publish(s);
+  }
+
+  SessionConfig config_;
+  GaitTransition<Scalar> transition_;
+  Vector rest_;
+  Controller controller_;
+  Solver solver_;
+  Loop loop_;
+  SpscRing<OperatorCommand> mailbox_;
+  Seqlock<SessionStatus> snapshot_;
+  std::unique_ptr<SessionLog> log_;
+
+  SessionState state_{SessionState::kIdle};
+  bool ramp_started_{false};
+  bool learning_allowed_{true};
+  Scalar guidance_target_;
+  std::int64_t dt_ns_;
+  double fault_time_s_{0};
+
+  bool have_deadline_{false};
+  std::int64_t last_deadline_ns_{0};
+  std::uint64_t late_periods_{0}, skipped_deadlines_{0};
+  int consecutive_late_{0};
+  double max_latency_ns_{0};
+
+  OperatorCommand last_command_{};
+  CommandStatus last_command_status_{CommandStatus::kAccepted};
+  std::uint64_t commands_handled_{0};
+  std::uint64_t safe_periods_{0};
+
+  std::int64_t rms_cycle_{0};
+  Eigen::Vector2d rms_sum_{Eigen::Vector2d::Zero()};
+  std::int64_t rms_count_{0};
+  std::array<double, 2> last_rms_{};
+  std::int64_t cycles_completed_{0};
+  SessionState last_cycle_state_{SessionState::kIdle};
+
+  bool profile_loaded_{false};
+  bool profile_pending_{false};
+  std::uint64_t profiles_ready_{0};
+  std::vector<double> profile_k_{};
+  std::array<double, 4> profile_l_{};
+  std::atomic<int> profile_ready_{0};  ///< 1: the buffer belongs to the operator thread
+};
+
+}  // namespace rlc

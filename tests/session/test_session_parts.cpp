@@ -1,0 +1,183 @@
+// The session's parts: the SPSC ring, the seqlock snapshot, configuration
+// errors, and the deadline accounting that latches kDeadlineMiss.
+#include "session_fixture.hpp"
+
+#include <thread>
+
+namespace {
+
+using namespace rlc;
+using rlc::test::command;
+using rlc::test::Plc;
+using rlc::test::quick_session;
+using K = OperatorCommandKind;
+
+TEST(SessionParts, SpscRingIsFifoAcrossThreadsAndRefusesWhenFull) {
+  EXPECT_THROW(SpscRing<int>(0), ConfigError);
+  EXPECT_THROW(SpscRing<int>(1), ConfigError);
+  EXPECT_THROW(SpscRing<int>(48), ConfigError);
+  SpscRing<int> small(2);
+  EXPECT_TRUE(small.try_push(1));
+  EXPECT_TRUE(small.try_push(2));
+  EXPECT_FALSE(small.try_push(3));  // full: refused, not overwritten
+  int v = 0;
+  ASSERT_TRUE(small.try_pop(v));
+  EXPECT_EQ(v, 1);
+  ASSERT_TRUE(small.try_pop(v));
+  EXPECT_EQ(v, 2);
+  EXPECT_FALSE(small.try_pop(v));
+
+  constexpr std::uint64_t kCount = 1'000'000;
+  SpscRing<std::uint64_t> ring(64);
+  std::thread producer([&] {
+    for (std::uint64_t i = 0; i < kCount;)
+      if (ring.try_push(i)) ++i;
+  });
+  std::uint64_t expected = 0, got = 0;
+  bool in_order = true;
+  while (expected < kCount)
+    if (ring.try_pop(got)) in_order = in_order && got == expected++;
+  producer.join();
+  EXPECT_TRUE(in_order);
+  EXPECT_EQ(ring.size(), 0u);
+}
+
+struct Pattern {
+  std::uint64_t a{0};
+  std::array<std::uint64_t, 37> copies{};  // every word must equal a: a torn read would not
+};
+
+TEST(SessionParts, SeqlockReadsAreNeverTorn) {
+  Seqlock<Pattern> lock;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    Pattern p;
+    for (std::uint64_t i = 1; i <= 500'000; ++i) {
+      p.a = i;
+      p.copies.fill(i);
+      lock.publish(p);
+    }
+    done = true;
+  });
+  std::uint64_t reads = 0, torn = 0, last = 0, backwards = 0;
+  while (!done.load()) {
+    const Pattern p = lock.read();
+    for (auto c : p.copies) torn += c != p.a;
+    backwards += p.a < last;
+    last = p.a;
+    ++reads;
+  }
+  writer.join();
+  EXPECT_EQ(torn, 0u);
+  EXPECT_EQ(backwards, 0u);
+  EXPECT_EQ(lock.read().a, 500'000u);
+  EXPECT_GT(reads, 0u);
+}
+
+TEST(SessionParts, BadSessionSettingsNameTheField) {
+  const Scenario sc = test::session_scenario();
+  Plc plc(simulated_plc_config(sc), sc.disturbance_model());
+  const auto expect_field = [&](SessionConfig cfg, const std::string& field) {
+    try {
+      with_session(sc, plc, cfg, [](auto&) {});
+      ADD_FAILURE() << field << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  SessionConfig c;
+  c.ramp_s = 0;
+  expect_field(c, "session.ramp_s");
+  c = {};
+  c.guidance = 1.0 + 1e-12;
+  expect_field(c, "session.guidance");
+  c = {};
+  c.max_deadline_misses = -1;
+  expect_field(c, "session.max_deadline_misses");
+  c = {};
+  c.late_fraction = 0;
+  expect_field(c, "session.late_fraction");
+  c = {};
+  c.mailbox_capacity = 100;
+  expect_field(c, "session.mailbox_capacity");
+  c = {};
+  c.log_path = "/proc/no/such/dir/log.csv";
+  try {
+    with_session(sc, plc, c, [](auto&) {});
+    ADD_FAILURE() << "unwritable log accepted";
+  } catch (const SessionLogError& e) {
+    EXPECT_NE(std::string(e.what()).find("/proc/no/such/dir/log.csv.partial"), std::string::npos)
+        << e.what();
+  }
+  // The PD controller learns nothing: a profile path is refused at configuration.
+  Scenario pd = sc;
+  pd.controller.type = "pd";
+  c = {};
+  c.profile_path = "/tmp/x.rlcprof";
+  try {
+    with_session(pd, plc, c, [](auto&) {});
+    ADD_FAILURE() << "profile for PD accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("session.profile_path"), std::string::npos) << e.what();
+  }
+  // The runner must pace at the control period.
+  with_session(sc, plc, SessionConfig{}, [](auto& s) {
+    RunnerConfig r;
+    r.period = std::chrono::microseconds(999);
+    EXPECT_THROW((void)s.run(r, 1), ConfigError);
+  });
+}
+
+// A period is late when it starts more than late_fraction × dt after its
+// deadline, or when deadlines were skipped; more than max_deadline_misses late
+// periods in a row latch kDeadlineMiss (the safe output in that period).
+TEST(SessionParts, DeadlineMissesPastTheBudgetLatchAFault) {
+  const Scenario sc = test::session_scenario();
+  Plc plc(simulated_plc_config(sc), sc.disturbance_model());
+  SessionConfig cfg = quick_session(0.5);
+  cfg.max_deadline_misses = 3;
+  with_session(sc, plc, cfg, [&](auto& s) {
+    const std::int64_t dt = 1'000'000;
+    std::int64_t deadline = 1'000'000'000;
+    const auto period = [&](std::int64_t latency_ns, std::int64_t advance = 1) {
+      deadline += advance * dt;
+      PeriodInfo p{0, std::chrono::nanoseconds(latency_ns), deadline};
+      return s.step(&p);
+    };
+    (void)period(0);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    for (int k = 0; k < 100; ++k) ASSERT_FALSE(period(10'000).late);
+    // Exactly on the threshold is not late; just above it is.
+    EXPECT_FALSE(period(dt / 2).late);
+    EXPECT_TRUE(period(dt / 2 + 1).late);
+    // Three late periods in a row are tolerated, an on-time one resets the count.
+    EXPECT_TRUE(period(dt).late);
+    EXPECT_TRUE(period(dt).late);
+    EXPECT_FALSE(period(0).late);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(period(dt).late);
+    EXPECT_FALSE(s.supervisor().faulted());
+    EXPECT_EQ(s.status().consecutive_late, 3);
+    // The fourth latches, and its own output is the preload.
+    const auto r = period(dt);
+    EXPECT_TRUE(s.supervisor().faulted());
+    EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kDeadlineMiss);
+    EXPECT_TRUE(r.loop.safe_output);
+    EXPECT_EQ(r.state, SessionState::kFault);
+  });
+  // Skipped deadlines (an overrun lost whole periods) count as late periods.
+  Plc plc2(simulated_plc_config(sc), sc.disturbance_model());
+  with_session(sc, plc2, cfg, [&](auto& s) {
+    std::int64_t deadline = 0;
+    PeriodInfo p{0, std::chrono::nanoseconds(0), deadline};
+    (void)s.step(&p);
+    p.deadline_ns += 4 * 1'000'000;  // three deadlines skipped
+    EXPECT_TRUE(s.step(&p).late);
+    EXPECT_FALSE(s.supervisor().faulted());
+    EXPECT_EQ(s.status().skipped_deadlines, 3u);
+    p.deadline_ns += 5 * 1'000'000;  // four more: past the budget of 3
+    (void)s.step(&p);
+    EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kDeadlineMiss);
+  });
+}
+
+}  // namespace
