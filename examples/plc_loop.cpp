@@ -1,125 +1,231 @@
-// The control loop of the robot: RLC (eq. 19) + bounded tension solver at
-// 1 kHz, talking to the PLC through the S7 data blocks (docs/s7-data-blocks.md).
-// Default: against SimulatedPlc (the default patient's leg behind the same
-// bytes) in simulated time, as fast as possible — timings are step() compute
-// times. With --plc HOST: a real S7 PLC in real time (sleep_until pacing).
-// Prints per-cycle tracking (RMS of measured θ − θ_e) and loop statistics.
-// Exit code 0; 1 when some period needed the safe output (one line on stderr
-// with the time, cycle and status of the first) or the connect failed; 2 for
-// bad flags or a refused scenario. Patient, gait, controller (controller.type: rlc,
-// pd or computed_torque — scenario/controllers.hpp), disturbance, ropes, tension bounds, transport
-// and dt come from one scenario (--scenario FILE, or the built-in default); the flags override it
-// (a scenario with transport.kind = "plc" runs the real PLC without --plc).
-#include <rlc/cable/cable.hpp>
-#include <rlc/loop/loop.hpp>
+// The robot's loop, as it runs on a patient: one supervised TherapySession
+// (include/rlc/session/) built from a scenario — soft start from the measured
+// posture, `--cycles` gait cycles of training, soft stop, done — against the
+// in-process stub PLC (default: the scenario's leg behind the same S7 bytes,
+// simulated time, as fast as possible) or a real S7 PLC (--plc HOST: paced at
+// dt by FixedRateRunner on a real-time thread, this thread is the operator).
+// There is no other way to the PLC: the session cannot be built without the
+// supervisor configured from the scenario's [safety] table.
+//
+// Prints the RMS of θ − θ_d per gait cycle with the state, and the session's
+// statistics. --out DIR writes DIR/session_log.csv (every period) and
+// DIR/session_cycles.csv (examples/plots/session.gp draws them). --profile FILE
+// loads the patient's learned profile (refused if it does not match) and
+// saves it at the end. Ctrl-C asks for a soft stop.
+//
+// Exit code 0: the session ended in done. 1: a fault latched (one line on
+// stderr naming the cause), the connect failed, or an output could not be
+// written. 2: bad flags or a refused scenario or profile.
 #include <rlc/rlc.hpp>
+#include <rlc/scenario/session.hpp>
 #include <rlc/scenario/toml.hpp>
-#include <rlc/transport/s7/simulated_plc.hpp>
+#include <rlc/session/session.hpp>
 
 #include "common/cli.hpp"
 #include "common/main.hpp"
+#include "common/output.hpp"
 #include "common/report.hpp"
 #include "common/scenario_flags.hpp"
 
+#include <csignal>
+#include <sstream>
 #include <thread>
 
 using namespace rlc;
+using K = OperatorCommandKind;
 using rlc::examples::json;
-using Micros = std::chrono::duration<double, std::micro>;
 
 namespace {
 
-json to_json(const SampleSummary& s) {
-  return {
-      {"count", s.count}, {"min", s.min}, {"median", s.median}, {"max", s.max}, {"mean", s.mean}};
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) {
+  g_interrupted.store(true);
 }
 
-struct RunResult {
-  std::vector<Eigen::Vector2d> cycle_rms;
-  double tension_min = 1e300, tension_max = -1e300;
-  std::uint64_t periods = 0, not_ok = 0, safe = 0, misses = 0;
-  double first_safe_time_s = 0;  ///< of the first period that needed the safe output
-  std::int64_t first_safe_cycle = 0;
-  LoopStatus first_safe_status = LoopStatus::kOk;
-  SampleStatistics step_us, compute_us, round_trip_us, period_us, jitter_us;
-  explicit RunResult(std::size_t n)
-      : step_us(n), compute_us(n), round_trip_us(n), period_us(n), jitter_us(n) {}
+struct CycleRow {
+  std::int64_t cycle;
+  SessionState state;
+  std::array<double, 2> rms_rad;
 };
 
-// Runs `cycles` gait cycles; realtime: one step per dt on absolute deadlines.
-template <typename Loop, typename Gait>
-void run(Loop& loop, const Gait& gait, int cycles, bool realtime, RunResult& out) {
-  const double dt = loop.config().dt_s;
-  const auto period =
-      std::chrono::duration_cast<TransportClock::duration>(std::chrono::duration<double>(dt));
-  Eigen::Vector2d sq = Eigen::Vector2d::Zero();
-  int n = 0;
-  std::int64_t cycle = 0;
-  auto next = TransportClock::now();
-  auto last_start = next;
-  while (loop.clock().cycle() < cycles) {
-    LoopReport<double> r;
-    if (realtime) {
-      std::this_thread::sleep_until(next);
-      const auto start = TransportClock::now();
-      if (out.periods > 0) {
-        const double p = Micros(start - last_start).count();
-        out.period_us.add(p);
-        out.jitter_us.add(std::abs(p - dt * 1e6));
-      }
-      last_start = start;
-      r = loop.step(next + period / 2, next + period * 9 / 10);
-      next += period;
-      if (TransportClock::now() > next) {
-        ++out.misses;
-        next = TransportClock::now();  // re-anchor after an overrun
-      }
-    } else {
-      r = loop.step();
+struct Options {
+  int cycles{0};
+  std::string out_dir, profile, patient;
+  bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false};
+  double ramp_s{SessionConfig{}.ramp_s}, guidance{1.0}, speed{0};
+};
+
+// The operator's side, the same for the stub and the PLC: start at once, soft
+// stop after `cycles` training cycles (or on Ctrl-C), record each cycle.
+class Operator {
+ public:
+  explicit Operator(int cycles) : cycles_(cycles) {}
+  template <typename Session>
+  void poll(Session& s) {
+    const SessionStatus st = s.status();
+    if (st.cycles_completed > seen_) {
+      seen_ = st.cycles_completed;
+      rows_.push_back({st.cycles_completed, st.last_cycle_state, st.last_cycle_rms_rad});
+      if (st.last_cycle_state == SessionState::kTraining) ++trained_;
     }
-    ++out.periods;
-    out.not_ok += r.status != LoopStatus::kOk;
-    if (r.safe_output && out.safe == 0) {
-      out.first_safe_time_s = static_cast<double>(out.periods - 1) * dt;
-      out.first_safe_cycle = r.cycle;
-      out.first_safe_status = r.status;
-    }
-    out.safe += r.safe_output;
-    out.tension_min = std::min(out.tension_min, r.tension_n.minCoeff());
-    out.tension_max = std::max(out.tension_max, r.tension_n.maxCoeff());
-    out.step_us.add(Micros(r.step_time).count());
-    out.compute_us.add(Micros(r.compute_time()).count());
-    out.round_trip_us.add(Micros(r.round_trip()).count());
-    if (r.cycle != cycle) {
-      out.cycle_rms.push_back((sq / n).cwiseSqrt());
-      sq.setZero();
-      n = 0;
-      cycle = r.cycle;
-    }
-    sq += (r.position_rad - gait.at_phase(r.phase, 1.0).position).cwiseAbs2();
-    ++n;
+    const bool want_stop = trained_ >= cycles_ || g_interrupted.load();
+    if (want_stop && !stop_sent_ &&
+        (st.state == SessionState::kTraining || st.state == SessionState::kSoftStart))
+      stop_sent_ = s.post({K::kSoftStop, 0, 2}) == CommandStatus::kAccepted;
   }
-  if (n > 0) out.cycle_rms.push_back((sq / n).cwiseSqrt());
+  const std::vector<CycleRow>& rows() const { return rows_; }
+
+ private:
+  int cycles_;
+  std::int64_t seen_{0};
+  int trained_{0};
+  bool stop_sent_{false};
+  std::vector<CycleRow> rows_;
+};
+
+json to_json(const SessionStatus& st, const Operator& op, const Scenario& sc, bool real) {
+  json cycles = json::array();
+  for (const auto& r : op.rows())
+    cycles.push_back({{"cycle", r.cycle},
+                      {"state", to_string(r.state)},
+                      {"pos_rms_rad", {r.rms_rad[0], r.rms_rad[1]}}});
+  json fault = nullptr;
+  if (st.fault_reason != FaultReason::kNone)
+    fault = {{"reason", to_string(st.fault_reason)},
+             {"message", st.fault().message()},
+             {"time_s", st.fault_time_s}};
+  return {{"transport", real ? "s7" : "simulated"},
+          {"timing", real ? "real_time" : "simulated_time"},
+          {"dt_s", sc.simulation.dt_s},
+          {"controller", sc.controller.type},
+          {"state", to_string(st.state)},
+          {"cycles", cycles},
+          {"tension_n", {{"min", st.min_tension_n}, {"max", st.max_tension_n}}},
+          {"limits_n",
+           {{"min", sc.tension_limits().min_n.minCoeff()},
+            {"max", sc.tension_limits().max_n.maxCoeff()}}},
+          {"statistics",
+           {{"periods", st.period},
+            {"safe_output_periods", st.safe_output_periods},
+            {"late_periods", st.late_periods},
+            {"skipped_deadlines", st.skipped_deadlines},
+            {"log_dropped", st.log_dropped}}},
+          {"fault", fault}};
+}
+
+void print_text(const SessionStatus& st, const Operator& op, const Scenario& sc, const Options& o,
+                bool real, const std::string& timing) {
+  std::printf("plc_loop: %s, %s, session %s after %llu periods of %g ms\n\n",
+              real ? "real S7 PLC, real time" : "stub PLC, simulated time",
+              std::string(controller_label(sc.controller.type)).c_str(),
+              std::string(to_string(st.state)).c_str(), static_cast<unsigned long long>(st.period),
+              sc.simulation.dt_s * 1e3);
+  std::printf("%5s  %-10s | %9s %9s   RMS of theta - theta_d [deg]\n", "cycle", "state", "hip",
+              "knee");
+  for (const auto& r : op.rows())
+    std::printf("%5lld  %-10s | %9.5f %9.5f\n", static_cast<long long>(r.cycle),
+                std::string(to_string(r.state)).c_str(), rad_to_deg(r.rms_rad[0]),
+                rad_to_deg(r.rms_rad[1]));
+  std::printf(
+      "\nsafe-output periods %llu, late periods %llu (skipped deadlines %llu), log drops %llu\n",
+      static_cast<unsigned long long>(st.safe_output_periods),
+      static_cast<unsigned long long>(st.late_periods),
+      static_cast<unsigned long long>(st.skipped_deadlines),
+      static_cast<unsigned long long>(st.log_dropped));
+  std::printf("tensions [N]: %.2f .. %.2f (limits %.0f .. %.0f)\n", st.min_tension_n,
+              st.max_tension_n, sc.tension_limits().min_n.minCoeff(),
+              sc.tension_limits().max_n.maxCoeff());
+  if (!timing.empty()) std::printf("%s\n", timing.c_str());
+  if (st.profile_loaded) std::printf("profile: loaded %s\n", o.profile.c_str());
+}
+
+template <typename Session>
+int report(Session& s, const Operator& op, const Scenario& sc, const Options& o, bool real,
+           const std::string& timing) {
+  const SessionStatus st = s.status();
+  if (o.json) {
+    std::printf("%s\n", to_json(st, op, sc, real).dump(2).c_str());
+  } else {
+    print_text(st, op, sc, o, real, timing);
+  }
+  s.close();  // saves the profile (atomically), completes and renames the log
+  if (!o.out_dir.empty()) {
+    std::ostringstream csv;
+    csv << "cycle,state,hip_rms_rad,knee_rms_rad\n";
+    csv.precision(10);
+    for (const auto& r : op.rows())
+      csv << r.cycle << ',' << to_string(r.state) << ',' << r.rms_rad[0] << ',' << r.rms_rad[1]
+          << '\n';
+    examples::write_file(std::filesystem::path(o.out_dir) / "session_cycles.csv", csv.str());
+    if (!o.json) std::printf("wrote %s/session_log.csv, session_cycles.csv\n", o.out_dir.c_str());
+  }
+  if (!o.json && !o.profile.empty() && st.profiles_ready > 0)
+    std::printf("saved profile %s\n", o.profile.c_str());
+  if (st.state == SessionState::kFault) {
+    std::fprintf(stderr, "plc_loop: fault at t = %.4f s (period %lld): %s\n", st.fault_time_s,
+                 static_cast<long long>(st.fault_period), st.fault().message().c_str());
+    return 1;
+  }
+  if (st.state != SessionState::kDone) {
+    std::fprintf(stderr, "plc_loop: the session stopped in state %s before done\n",
+                 std::string(to_string(st.state)).c_str());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace
 
+int run_session(int argc, char** argv);
+
+// A refused profile or an unwritable log is a refused input: exit 2.
 int run_main(int argc, char** argv) {
-  examples::Cli cli("plc_loop", "RLC + tension solver through the S7 data blocks");
+  try {
+    return run_session(argc, argv);
+  } catch (const ProfileError& e) {
+    std::fprintf(stderr, "plc_loop: %s\n", e.what());
+    return 2;
+  } catch (const SessionLogError& e) {
+    std::fprintf(stderr, "plc_loop: %s\n", e.what());
+    return 2;
+  }
+}
+
+int run_session(int argc, char** argv) {
+  examples::Cli cli("plc_loop",
+                    "the supervised therapy session (soft start, training, soft stop) through "
+                    "the S7 data blocks");
   auto& app = cli.app();
   examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  Options o;
   std::string host;
-  int cycles_flag = 0, rack = 0, slot = 0;
-  int port = 0, db_command = 0, db_feedback = 0;
-  bool as_json = false;
+  int port = 0, rack = 0, slot = 0, db_command = 0, db_feedback = 0;
   const auto* cycles_opt =
-      app.add_option("--cycles", cycles_flag,
-                     "gait cycles (default: the scenario's, built-in 20); memory does not grow "
-                     "with it (medians over the first 10^6 periods)")
+      app.add_option("--cycles", o.cycles,
+                     "gait cycles of training before the soft stop (default: the scenario's, "
+                     "built-in 20)")
           ->check(examples::in_range(1, 100000));
-  app.add_flag("--json", as_json, "print one JSON object instead of the text report");
-  const auto* plc_opt = app.add_option(
-      "--plc", host, "HOST: run against a real S7 PLC in real time (default: SimulatedPlc)");
+  app.add_flag("--json", o.json, "print one JSON object instead of the text report");
+  app.add_option("--out", o.out_dir,
+                 "DIR: write session_log.csv (every period) and session_cycles.csv");
+  app.add_option("--profile", o.profile,
+                 "FILE: the patient's learned profile, loaded when it exists (refused whole if it "
+                 "does not match the scenario) and saved at the end (RLC only)");
+  app.add_flag("--fresh-start", o.fresh,
+               "ignore an existing --profile (it is replaced at the end)");
+  app.add_option("--patient", o.patient, "patient id written into (and required of) the profile");
+  app.add_option("--ramp-s", o.ramp_s, "soft start / soft stop duration in s (default 4)")
+      ->check(examples::in_range(0.1, 60.0));
+  app.add_option("--guidance", o.guidance, "guidance on the gait, 0..1 (default 1)")
+      ->check(examples::in_range(0.0, 1.0));
+  const auto* speed_opt =
+      app.add_option("--speed", o.speed, "target gait speed factor, reached through the rate limit")
+          ->check(examples::in_range(0.0, 2.0));
+  app.add_flag("--realtime-priority", o.realtime_priority,
+               "with --plc: request SCHED_FIFO for the loop thread (says so when refused)");
+  app.add_flag("--lock-memory", o.lock_memory, "with --plc: request mlockall");
+  const auto* plc_opt =
+      app.add_option("--plc", host, "HOST: run against a real S7 PLC in real time (default: stub)");
   const auto* port_opt = app.add_option("--port", port, "ISO-on-TCP port (default 102)")
                              ->check(examples::in_range(1, 65535));
   const auto* rack_opt =
@@ -132,10 +238,18 @@ int run_main(int argc, char** argv) {
   const auto* dbf_opt =
       app.add_option("--db-feedback", db_feedback, "feedback DB number (default 101)")
           ->check(examples::in_range(1, 65535));
+  app.footer(
+      "The session: idle -> soft_start (waits for the PLC's echo, then blends from the measured "
+      "posture onto the gait over --ramp-s) -> training -> soft_stop -> done. Every period is "
+      "supervised by the scenario's [safety] limits (range of motion, velocity, tracking error, "
+      "torque, rope tensions [ropes], stale or failing feedback, command heartbeat, PLC e-stop "
+      "and fault bits, missed deadlines); a fault writes every rope at T_min in the same period, "
+      "freezes learning and ends the run with exit code 1. Check the patient and the robot "
+      "before running again.");
   if (const auto code = cli.parse(argc, argv)) return *code;
 
   Scenario sc = scenario_options.load().scenario;
-  examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
+  examples::override_from(cycles_opt, o.cycles, sc.simulation.cycles);
   auto& s7c = sc.transport.s7;
   if (plc_opt->count() > 0) {
     sc.transport.kind = TransportKind::kPlc;
@@ -148,113 +262,65 @@ int run_main(int argc, char** argv) {
   examples::override_from(dbf_opt, db_feedback, s7c.feedback_db);
   if (scenario_options.validate_only()) return examples::print_resolved(sc);
   sc.validate();
-  const int cycles = sc.simulation.cycles;
+  o.cycles = sc.simulation.cycles;
   const bool real = sc.transport.kind == TransportKind::kPlc;
-  const S7TransportConfig s7 = sc.s7_transport_config();
 
-  // The scenario (default docs/design.md §5: 1.75 m / 70 kg, paper gait, tuned RLC).
-  const auto gait = sc.joint_trajectory();
-  const auto leg = sc.leg_parameters();
-  const auto geometry = sc.rope_geometry();
-  const BoundedTensionSolver<double> solver(sc.tension_limits());  // default [10, 400] N
-  const auto loop_config = sc.control_loop_config();  // dt, speed, [loop], tension bounds
-  // The medians keep at most 10^6 samples each, so memory does not grow with --cycles.
-  const double periods =
-      cycles * gait.period_s() / sc.simulation.dt_s / sc.trajectory.speed_factor + 16;
-  RunResult result(static_cast<std::size_t>(std::min(periods, 1e6)));
-  // Runs `controller` (any registered one) through the ropes against the PLC or the stub.
-  const auto run_with = [&](auto& controller) -> bool {
-    if (real) {
-      S7Transport plc(s7);
-      if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
-          st != TransportStatus::kOk) {
-        std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7.client.host.c_str(),
-                     unsigned(s7.client.port), std::string(to_string(st)).c_str());
-        return false;
-      }
-      ControlLoop loop(controller, solver, plc, geometry, loop_config);
-      run(loop, gait, cycles, true, result);
-    } else {
-      SimulatedPlcConfig<double> cfg;
-      cfg.leg = leg;
-      cfg.geometry = geometry;
-      cfg.period_s = sc.simulation.dt_s;
-      cfg.omega_rad_s = gait.omega_rad_s();
-      cfg.speed_factor = sc.trajectory.speed_factor;
-      cfg.preload_n = sc.tension_limits().min_n.minCoeff();
-      cfg.max_tension_n = sc.tension_limits().max_n.maxCoeff();
-      cfg.initial_position_rad = gait.at_phase(0.0, sc.trajectory.speed_factor).position;
-      cfg.initial_velocity_rad_s = gait.at_phase(0.0, sc.trajectory.speed_factor).velocity;
-      cfg.noise = sc.disturbance.noise;
-      SimulatedPlc<double, ScenarioDisturbance> plc(cfg, sc.disturbance_model());
-      ControlLoop loop(controller, solver, plc, geometry, loop_config);
-      run(loop, gait, cycles, false, result);
-    }
-    return true;
+  SessionConfig cfg;
+  cfg.ramp_s = o.ramp_s;
+  cfg.guidance = o.guidance;
+  cfg.profile_path = o.profile;
+  cfg.fresh_start = o.fresh;
+  cfg.patient_id = o.patient;
+  if (!o.out_dir.empty())
+    cfg.log_path = (examples::prepare_output_dir(o.out_dir) / "session_log.csv").string();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  Operator op(o.cycles);
+  const auto start = [&](auto& s) {
+    (void)s.handle({K::kStart, 0, 1});
+    if (speed_opt->count() > 0) (void)s.handle({K::kSetSpeed, o.speed, 3});
   };
-  if (!with_controller(sc, gait, run_with)) return 1;
 
-  const auto step = result.step_us.summary(), compute = result.compute_us.summary();
-  const auto rtt = result.round_trip_us.summary(), per = result.period_us.summary();
-  const auto jit = result.jitter_us.summary();
-  if (as_json) {
-    json cyc = json::array();
-    for (const auto& c : result.cycle_rms) cyc.push_back({{"pos_rms_rad", {c[0], c[1]}}});
-    const json out = {
-        {"transport", real ? "s7" : "simulated"},
-        {"timing", real ? "real_time" : "simulated_time"},
-        {"dt_s", sc.simulation.dt_s},
-        {"controller", sc.controller.type},
-        {"cycles", cyc},
-        {"tension_n", {{"min", result.tension_min}, {"max", result.tension_max}}},
-        {"limits_n", {{"min", solver.limits().min_n[0]}, {"max", solver.limits().max_n[0]}}},
-        {"statistics",
-         {{"periods", result.periods},
-          {"not_ok_periods", result.not_ok},
-          {"safe_output_periods", result.safe},
-          {"deadline_misses", result.misses},
-          {"step_us", to_json(step)},
-          {"compute_us", to_json(compute)},
-          {"round_trip_us", to_json(rtt)},
-          {"period_us", real ? to_json(per) : json(nullptr)},
-          {"jitter_us", real ? to_json(jit) : json(nullptr)}}}};
-    std::printf("%s\n", out.dump(2).c_str());
-  } else {
-    std::printf("plc_loop: %s, %s, %d gait cycles, %llu periods of %g ms\n\n",
-                real ? "real S7 PLC, real time" : "SimulatedPlc, simulated time",
-                std::string(controller_label(sc.controller.type)).c_str(), cycles,
-                static_cast<unsigned long long>(result.periods), sc.simulation.dt_s * 1e3);
-    std::printf("%5s | %11s %11s   pos RMS [deg]\n", "cycle", "hip", "knee");
-    for (std::size_t c = 0; c < result.cycle_rms.size(); ++c)
-      std::printf("%5zu | %11.5f %11.5f\n", c + 1, rad_to_deg(result.cycle_rms[c][0]),
-                  rad_to_deg(result.cycle_rms[c][1]));
-    std::printf("\ntensions [N]: %.2f .. %.2f (limits %.0f .. %.0f)\n", result.tension_min,
-                result.tension_max, solver.limits().min_n[0], solver.limits().max_n[0]);
-    std::printf("periods not ok: %llu, safe output: %llu, deadline misses: %llu\n",
-                static_cast<unsigned long long>(result.not_ok),
-                static_cast<unsigned long long>(result.safe),
-                static_cast<unsigned long long>(result.misses));
-    const auto line = [](const char* name, const SampleSummary& s) {
-      std::printf("%-16s min %9.2f  median %9.2f  max %9.2f us\n", name, s.min, s.median, s.max);
-    };
-    line("step()", step);
-    line("compute", compute);
-    line("round trip", rtt);
-    if (real) {
-      line("period", per);
-      line("jitter |p - dt|", jit);
-    }
+  if (!real) {  // the stub: this thread steps the session and plays the operator
+    SimulatedPlc<double, ScenarioDisturbance> plc(simulated_plc_config(sc), sc.disturbance_model());
+    return with_session(sc, plc, cfg, [&](auto& s) {
+      start(s);
+      while (!s.finished()) {
+        (void)s.step();
+        op.poll(s);
+      }
+      op.poll(s);
+      return report(s, op, sc, o, false, "");
+    });
   }
-  if (result.safe != 0) {
-    std::fprintf(stderr,
-                 "plc_loop: %llu periods needed the safe output, the first at t = %.4f s (gait "
-                 "cycle %lld): %s\n",
-                 static_cast<unsigned long long>(result.safe), result.first_safe_time_s,
-                 static_cast<long long>(result.first_safe_cycle + 1),
-                 std::string(to_string(result.first_safe_status)).c_str());
+  S7Transport plc(sc.s7_transport_config());
+  if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
+      st != TransportStatus::kOk) {
+    std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7c.client.host.c_str(),
+                 unsigned(s7c.client.port), std::string(to_string(st)).c_str());
     return 1;
   }
-  return 0;
+  return with_session(sc, plc, cfg, [&](auto& s) {
+    start(s);
+    RunnerConfig runner;
+    runner.period = std::chrono::nanoseconds(std::llround(sc.simulation.dt_s * 1e9));
+    runner.realtime_priority = o.realtime_priority;
+    runner.lock_memory = o.lock_memory;
+    typename std::remove_reference_t<decltype(s)>::RunResult result;
+    std::atomic<bool> rt_ended{false};
+    std::thread rt([&] {
+      result = s.run(runner);  // ends at done or at a fault
+      rt_ended = true;
+    });
+    while (!rt_ended.load()) {
+      op.poll(s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    rt.join();
+    op.poll(s);
+    std::printf("%s\n", result.realtime.message.c_str());
+    return report(s, op, sc, o, true, result.timing.summary());
+  });
 }
 
 int main(int argc, char** argv) {

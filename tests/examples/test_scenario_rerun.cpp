@@ -137,11 +137,16 @@ TEST(ScenarioRerun, PlcLoopWithDefaultTomlMatchesTheBuiltin) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 12, "type = \"pd\" ");
   std::ofstream(pd_file) << text;
+  // The PD baseline overshoots the knee's full extension by more than the
+  // supervisor's 5° margin (paper: PD errors up to ~11°): the session stops it
+  // with a position-limit fault, exit 1, the report still printed.
   ASSERT_EQ(run(quoted(kPlcLoop) + " --cycles 2 --json --scenario " + quoted(pd_file) + " > " +
-                quoted(c)),
-            0);
+                quoted(c) + " 2>/dev/null"),
+            1);
   const json jc = load(c);
   EXPECT_EQ(jc["controller"], "pd");
+  EXPECT_EQ(jc["state"], "fault");
+  EXPECT_EQ(jc["fault"]["reason"], "position_limit");
   EXPECT_FALSE(jc["cycles"] == ja["cycles"]);
   // The registered computed-torque controller runs the same way (exit 0: no
   // safe output); it has the exact leg model but does not learn D, so it
@@ -155,8 +160,9 @@ TEST(ScenarioRerun, PlcLoopWithDefaultTomlMatchesTheBuiltin) {
             0);
   const json jd = load(d);
   EXPECT_EQ(jd["controller"], "computed_torque");
-  EXPECT_EQ(jd["statistics"]["safe_output_periods"], 0);
-  ASSERT_EQ(jd["cycles"].size(), 2u);
+  EXPECT_EQ(jd["state"], "done");
+  EXPECT_TRUE(jd["fault"].is_null());
+  ASSERT_GE(jd["cycles"].size(), 2u);
   for (const auto& cyc : jd["cycles"])
     for (const auto& rms : cyc["pos_rms_rad"]) {
       EXPECT_GT(rms.get<double>(), 0.0);

@@ -1,6 +1,6 @@
-// End-to-end: run `plc_loop --cycles 3 --json` as a user would and check its
-// JSON against the bounds and against the direct simulation (simulate(), no
-// PLC, no ropes, no bytes), computed here independently.
+// End-to-end: run `plc_loop --cycles 3 --json` as a user would and check the
+// session it reports: every state in order, learning, tensions within bounds,
+// the period count from the gait period and the ramps.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <rlc/control/control.hpp>
@@ -8,9 +8,11 @@
 #include <rlc/sim/closed_loop.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -28,68 +30,55 @@ std::string run(const std::string& args, int& exit_code) {
   return out;
 }
 
-TEST(PlcLoopExample, JsonOfThreeCyclesMatchesDirectSimulation) {
+TEST(PlcLoopExample, JsonOfAThreeCycleSessionRunsEveryStateAndLearns) {
   int code = -1;
   const std::string text = run("--cycles 3 --json", code);
   ASSERT_EQ(code, 0) << text;
   const json j = json::parse(text);
   EXPECT_EQ(j.at("transport"), "simulated");
-  const auto& cycles = j.at("cycles");
-  ASSERT_EQ(cycles.size(), 3u);
-
-  // The same controller and plant without PLC, ropes or bytes.
-  const auto gait = rlc::presets::paper_gait<double>();
-  rlc::RepetitiveLearningController<double, 2, decltype(gait)> rlc(
-      gait, rlc::presets::tuned_default<double>());
-  const rlc::LegModel<double> leg(rlc::LegParameters<double>::default_scenario());
-  rlc::SimulationSettings<double> settings;
-  settings.cycles = 3;
-  const auto sim = rlc::simulate(leg, rlc, gait, rlc::PeriodicStepDisturbance<double>{}, settings);
-  for (std::size_t c = 0; c < 3; ++c) {
-    const auto& rms = cycles[c].at("pos_rms_rad");
-    ASSERT_EQ(rms.size(), 2u);
-    for (int k = 0; k < 2; ++k) {
-      const double a = rms[static_cast<std::size_t>(k)].get<double>();
-      const double b = sim.cycles[c].pos_rms_rad[k];
-      ASSERT_TRUE(std::isfinite(a));
-      // Measured (float32) θ instead of the true one: ≤ 1e-7 rad more.
-      EXPECT_LE(std::abs(a - b), std::max(1e-3 * b, 1e-7)) << "cycle " << c + 1 << " joint " << k;
-    }
+  EXPECT_EQ(j.at("state"), "done");
+  EXPECT_TRUE(j.at("fault").is_null());
+  // A cycle's state is the state at its end. The 4 s soft start covers cycle 1
+  // (3 s); 3 training cycles; the soft stop ends cycle 5; done ends the run
+  // inside cycle 6.
+  std::vector<std::array<double, 2>> training;
+  std::vector<std::string> states;
+  for (const auto& c : j.at("cycles")) {
+    states.push_back(c.at("state").get<std::string>());
+    if (states.back() == "training")
+      training.push_back({c["pos_rms_rad"][0].get<double>(), c["pos_rms_rad"][1].get<double>()});
   }
-  // Learning shows already: cycle 3 below cycle 1 on both joints.
-  for (std::size_t k = 0; k < 2; ++k)
-    EXPECT_LT(cycles[2]["pos_rms_rad"][k].get<double>(), cycles[0]["pos_rms_rad"][k].get<double>());
+  ASSERT_EQ(states.size(), 5u);
+  EXPECT_EQ(states.front(), "soft_start");
+  EXPECT_EQ(states.back(), "soft_stop");
+  ASSERT_EQ(training.size(), 3u);
+  // Learning shows: the last training cycle below the first on both joints.
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_LT(training.back()[k], training.front()[k]);
 
   const double t_lo = j.at("limits_n").at("min"), t_hi = j.at("limits_n").at("max");
   EXPECT_EQ(t_lo, 10.0);
   EXPECT_EQ(t_hi, 400.0);
-  EXPECT_GE(j.at("tension_n").at("min").get<double>(), t_lo);
+  EXPECT_EQ(j.at("tension_n").at("min").get<double>(), t_lo);  // the preload while holding
   EXPECT_LE(j.at("tension_n").at("max").get<double>(), t_hi);
-  EXPECT_GT(j.at("tension_n").at("max").get<double>(), j.at("tension_n").at("min").get<double>());
+  EXPECT_GT(j.at("tension_n").at("max").get<double>(), t_lo + 1.0);
 
+  // The third training cycle ends at the end of gait cycle 4 (4T); the soft
+  // stop is asked for then and takes 4 s (4000 periods of 1 ms) to reach done.
+  const auto gait = rlc::presets::paper_gait<double>();
+  const double cycle_periods = 2 * M_PI / gait.omega_rad_s() / 1e-3;
   const auto& st = j.at("statistics");
-  // 3 cycles of 2π/2.094 s at 1 ms: ceil(3 · 3000.6) periods.
-  const double expected_periods = std::ceil(3 * 2 * M_PI / gait.omega_rad_s() / 1e-3);
-  EXPECT_NEAR(st.at("periods").get<double>(), expected_periods, 1.0);
-  EXPECT_EQ(st.at("not_ok_periods"), 0);
-  EXPECT_EQ(st.at("safe_output_periods"), 0);
-  EXPECT_EQ(st.at("deadline_misses"), 0);
-  for (const char* key : {"step_us", "compute_us", "round_trip_us"}) {
-    const auto& s = st.at(key);
-    EXPECT_EQ(s.at("count"), st.at("periods")) << key;
-    EXPECT_LE(s.at("min").get<double>(), s.at("median").get<double>()) << key;
-    EXPECT_LE(s.at("median").get<double>(), s.at("max").get<double>()) << key;
-    EXPECT_GE(s.at("min").get<double>(), 0.0) << key;
-  }
-  EXPECT_TRUE(st.at("period_us").is_null());  // simulated time: no wall-clock period
+  EXPECT_NEAR(st.at("periods").get<double>(), 4 * cycle_periods + 4000, 5.0);
+  // Held at the preload only until the stub PLC echoed the first command.
+  EXPECT_EQ(st.at("safe_output_periods"), 2);
+  EXPECT_EQ(st.at("late_periods"), 0);  // simulated time: no deadlines
 }
 
 TEST(PlcLoopExample, TextReportAndUnreachablePlc) {
   int code = -1;
   const std::string text = run("--cycles 1", code);
   EXPECT_EQ(code, 0);
-  EXPECT_NE(text.find("pos RMS"), std::string::npos);
-  EXPECT_NE(text.find("round trip"), std::string::npos);
+  EXPECT_NE(text.find("RMS of theta - theta_d"), std::string::npos);
+  EXPECT_NE(text.find("session done"), std::string::npos);
   // Nothing listens on 127.0.0.1:1 → connect fails, exit 1 with a message.
   const std::string bad = run("--plc 127.0.0.1 --port 1 --cycles 1 2>&1", code);
   EXPECT_EQ(code, 1);

@@ -53,12 +53,14 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -108,6 +110,7 @@ struct SessionStatus {
   std::array<double, 2> last_cycle_rms_rad{};          ///< RMS of θ − θ_d over the last cycle
   SessionState last_cycle_state{SessionState::kIdle};  ///< state at the end of that cycle
   std::array<double, 6> tension_n{};                   ///< written last period (N)
+  double min_tension_n{0}, max_tension_n{0};           ///< over every rope and period so far (N)
   FaultReason fault_reason{FaultReason::kNone};
   int fault_index{-1}, fault_detail{0};
   double fault_value{0}, fault_limit{0};
@@ -487,6 +490,8 @@ class TherapySession {
     }
     hand_over_profile();
     safe_periods_ += r.safe_output;
+    min_tension_ = std::min(min_tension_, double(r.tension_n.minCoeff()));
+    max_tension_ = std::max(max_tension_, double(r.tension_n.maxCoeff()));
     // Per-cycle RMS of θ − θ_d (the reference the controller tracked).
     if (r.cycle != rms_cycle_) {
       if (rms_count_ > 0) {
@@ -577,6 +582,10 @@ class TherapySession {
     s.last_cycle_rms_rad = last_rms_;
     s.last_cycle_state = last_cycle_state_;
     for (std::size_t i = 0; i < 6; ++i) s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    if (loop_.periods() > 0) {
+      s.min_tension_n = min_tension_;
+      s.max_tension_n = max_tension_;
+    }
     const auto& f = loop_.supervisor().fault();
     s.fault_reason = f.reason;
     s.fault_index = f.index;
@@ -627,6 +636,8 @@ class TherapySession {
   CommandStatus last_command_status_{CommandStatus::kAccepted};
   std::uint64_t commands_handled_{0};
   std::uint64_t safe_periods_{0};
+  double min_tension_{std::numeric_limits<double>::infinity()};
+  double max_tension_{-std::numeric_limits<double>::infinity()};
 
   std::int64_t rms_cycle_{0};
   Eigen::Vector2d rms_sum_{Eigen::Vector2d::Zero()};
