@@ -5,11 +5,17 @@
 // run leaves nothing that looks complete. Failures throw OutputError naming
 // the path and the OS reason; main() prints it on one line and exits 2.
 //
-// Test hook: RLC_TEST_WRITE_LIMIT_BYTES=N makes every output file fail with
-// ENOSPC after N bytes (a full disk where a tmpfs cannot be mounted).
+// Test hooks (tests/examples only; never set them in a real run):
+//  - RLC_TEST_WRITE_LIMIT_BYTES=N makes every output file fail with ENOSPC
+//    after N bytes (a full disk where a tmpfs cannot be mounted);
+//  - RLC_TEST_FREE_BYTES=N makes free_space() report N bytes instead of the
+//    filesystem's figure (a small disk where a tmpfs cannot be mounted, or a
+//    disk that fills up after the check on one that can).
 #pragma once
 
 #include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -120,6 +126,33 @@ inline void prepare_output_file(const std::string& file) {
   if (file.empty()) detail::throw_output_error(file, "write", ENOENT);
   const auto parent = std::filesystem::path(file).parent_path();
   prepare_output_dir(parent.empty() ? std::string(".") : parent.string());
+}
+
+/// The bytes an unprivileged writer can still put in `dir`
+/// (std::filesystem::space's `available`), or the RLC_TEST_FREE_BYTES hook's.
+inline std::uintmax_t free_space(const std::filesystem::path& dir) {
+  if (const char* v = std::getenv("RLC_TEST_FREE_BYTES"))
+    return static_cast<std::uintmax_t>(std::strtoull(v, nullptr, 10));
+  std::error_code ec;
+  const auto info = std::filesystem::space(dir, ec);
+  if (ec)
+    throw OutputError{"cannot read the free space of '" + dir.string() + "': " + ec.message()};
+  return info.available;
+}
+
+/// `bytes` for a message: "840 kB", "1.5 MB", "92.1 GB" (powers of 1000),
+/// rounded up (`up`, for what is needed) or down (for what is available).
+inline std::string format_bytes(std::uintmax_t bytes, bool up) {
+  const double b = static_cast<double>(bytes);
+  const auto round = [up](double x) { return up ? std::ceil(x) : std::floor(x); };
+  char text[32];
+  if (b >= 1e9)
+    std::snprintf(text, sizeof text, "%.1f GB", round(b / 1e8) / 10);
+  else if (b >= 1e6)
+    std::snprintf(text, sizeof text, "%.1f MB", round(b / 1e5) / 10);
+  else
+    std::snprintf(text, sizeof text, "%.0f kB", round(b / 1e3));
+  return text;
 }
 
 /// One output file: written to ".<name>.tmp.<pid>" beside it; close() checks
