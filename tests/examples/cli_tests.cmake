@@ -37,6 +37,9 @@ rlc_cli_case(${pr}.mass_negative 2 "--mass-kg: -3 is outside \\[20, 200\\]" ${o}
 rlc_cli_case(${pr}.height_nan 2 "--height-m: nan is outside" ${o}/f ${pr} --height-m nan --out ${o}/f)
 rlc_cli_case(${pr}.unknown_flag 2 "--bogus" ${o}/g ${pr} --bogus --out ${o}/g)
 rlc_cli_case(${pr}.missing_scenario 2 "nope.toml" ${o}/h ${pr} --scenario ${cli_dir}/nope.toml --out ${o}/h)
+rlc_cli_case(${pr}.trace_every_zero 2 "--trace-every: 0 is outside \\[1, 1000000000\\]" ${o}/t1 ${pr} --trace-every 0 --out ${o}/t1)
+rlc_cli_case(${pr}.trace_every_text 2 "--trace-every: '1x' is not a number" ${o}/t2 ${pr} --trace-every 1x --out ${o}/t2)
+rlc_cli_case(${pr}.trace_every_and_no_trace 2 "--trace-every excludes --no-trace" ${o}/t3 ${pr} --no-trace --trace-every 5 --out ${o}/t3)
 rlc_cli_case(${pr}.validate 0 "^format_version = 1" ${o}/i ${pr} --validate --cycles 3 --out ${o}/i)
 rlc_cli_case(gait_trajectory.samples_not_a_number 2 "--samples: '5x' is not a number" ${o}/j gait_trajectory --samples 5x --out ${o}/j)
 rlc_cli_case(gait_trajectory.samples_huge 2 "--samples: 99999999999 is outside \\[2, 1000000\\]" ${o}/k gait_trajectory --samples 99999999999 --out ${o}/k)
@@ -106,4 +109,14 @@ if(TARGET ${pr})
   add_test(NAME cli.${pr}.full_disk COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_full_disk.sh
                                             $<TARGET_FILE:${pr}> ${cli_dir})
   set_tests_properties(cli.${pr}.full_disk PROPERTIES LABELS cli TIMEOUT 60)
+  # Long runs (issue 18): a folder too small is refused before simulating;
+  # --trace-every N and --no-trace thin the trace and summary.json says so.
+  add_test(NAME cli.${pr}.no_room COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_no_room.sh
+                                          $<TARGET_FILE:${pr}> ${cli_dir})
+  add_test(NAME cli.${pr}.trace_every COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_trace.sh every
+                                              $<TARGET_FILE:${pr}> ${cli_dir})
+  add_test(NAME cli.${pr}.no_trace COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_trace.sh none
+                                           $<TARGET_FILE:${pr}> ${cli_dir})
+  set_tests_properties(cli.${pr}.no_room cli.${pr}.trace_every cli.${pr}.no_trace
+                       PROPERTIES LABELS cli TIMEOUT 60)
 endif()
