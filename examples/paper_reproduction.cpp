@@ -123,9 +123,9 @@ int run(int argc, char** argv) {
   const auto* cycles_opt =
       app.add_option("--cycles", cycles_flag,
                      "gait cycles to simulate (default: the scenario's, built-in 20); memory "
-                     "does not grow with it: trace.csv is streamed (~0.65 MB per cycle on disk, "
-                     "see --trace-every, --no-trace); a run that would not fit in --out's free "
-                     "space is refused before it starts")
+                     "grows only by the per-cycle metrics (~150 bytes a cycle): trace.csv is "
+                     "streamed (~0.65 MB per cycle on disk, see --trace-every, --no-trace); a run "
+                     "that would not fit in --out's free space is refused before it starts")
           ->check(examples::in_range(1, 100000));
   const auto* out_opt =
       app.add_option("--out", out_flag, "output folder (default: the scenario's, built-in out)");
