@@ -53,6 +53,7 @@ struct Options {
   std::string out_dir, profile, patient;
   bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false};
   double ramp_s{SessionConfig{}.ramp_s}, guidance{1.0}, speed{0};
+  int max_deadline_misses{SessionConfig{}.max_deadline_misses};
 };
 
 // The operator's side, the same for the stub and the PLC: start at once, soft
@@ -224,6 +225,10 @@ int run_session(int argc, char** argv) {
   app.add_flag("--realtime-priority", o.realtime_priority,
                "with --plc: request SCHED_FIFO for the loop thread (says so when refused)");
   app.add_flag("--lock-memory", o.lock_memory, "with --plc: request mlockall");
+  app.add_option("--max-deadline-misses", o.max_deadline_misses,
+                 "with --plc: late periods in a row tolerated before the deadline fault "
+                 "(default 3; a period is late when it starts more than dt/2 after its deadline)")
+      ->check(examples::in_range(0, 1000000));
   const auto* plc_opt =
       app.add_option("--plc", host, "HOST: run against a real S7 PLC in real time (default: stub)");
   const auto* port_opt = app.add_option("--port", port, "ISO-on-TCP port (default 102)")
@@ -271,6 +276,7 @@ int run_session(int argc, char** argv) {
   cfg.profile_path = o.profile;
   cfg.fresh_start = o.fresh;
   cfg.patient_id = o.patient;
+  cfg.max_deadline_misses = o.max_deadline_misses;
   if (!o.out_dir.empty())
     cfg.log_path = (examples::prepare_output_dir(o.out_dir) / "session_log.csv").string();
   std::signal(SIGINT, on_signal);

@@ -14,7 +14,7 @@
 
 namespace rlc::test {
 
-template <typename S, typename Supervisor = NoSupervisor>
+template <typename S, typename Supervisor = SimulationOnlyNoSupervisor>
 struct LoopScenario {
   using Gait = decltype(presets::paper_gait<S>());
   using Controller = RepetitiveLearningController<S, 2, Gait>;

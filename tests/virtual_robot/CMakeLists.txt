@@ -29,3 +29,20 @@ foreach(args "--host;10.0.0.1;--port;1" "--port;0" "--port;x" "--bogus" "" "--po
            COMMAND sh -c "$<TARGET_FILE:rlc_virtual_robot> ${argstr} >/dev/null 2>&1; test $? -eq 2")
   set_tests_properties(virtual_robot.rejects${tag} PROPERTIES LABELS virtual_robot)
 endforeach()
+
+# The session as a user runs it on hardware (plc_loop --plc) against the
+# virtual robot: labels virtual_robot and session. plc_loop runs in real time
+# (20 gait cycles ≈ 70 s).
+if(TARGET plc_loop)
+  find_package(nlohmann_json 3 REQUIRED)
+  rlc_add_test(test_session_over_tcp SOURCES test_session_over_tcp.cpp
+               LABELS virtual_robot session LIBS rlc::s7 nlohmann_json::nlohmann_json
+               PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  add_dependencies(test_session_over_tcp rlc_virtual_robot plc_loop)
+  target_compile_definitions(test_session_over_tcp PRIVATE
+    RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
+    RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
+    RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>"
+    RLC_PLC_LOOP_EXE="$<TARGET_FILE:plc_loop>"
+    RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
+endif()

@@ -24,6 +24,7 @@ using namespace rlc;
 using test::LoopScenario;
 using test::Snap7ServerProcess;
 using test::VirtualRobotProcess;
+using test::VirtualRobotRig;
 using Vec2 = Eigen::Vector2d;
 using SteadyClock = std::chrono::steady_clock;
 
@@ -145,25 +146,6 @@ struct SupervisedTcpLoop {
   Loop loop;
 };
 
-/// Server + robot on a fresh loopback port.
-struct Rig {
-  std::uint16_t port{test::free_loopback_port()};
-  Snap7ServerProcess server{
-      port, {{kCommandDb, int(command_layout::kSize)}, {kFeedbackDb, int(feedback_layout::kSize)}}};
-  VirtualRobotProcess robot;
-  explicit Rig(std::vector<std::string> extra = {})
-      : robot([&] {
-          std::vector<std::string> a = {"--port", std::to_string(port), "--idle-timeout-s", "20"};
-          a.insert(a.end(), extra.begin(), extra.end());
-          return a;
-        }()) {}
-  ::testing::AssertionResult start() {
-    if (port == 0) return ::testing::AssertionFailure() << "no free loopback port";
-    if (auto r = server.start(); !r) return r;
-    return robot.start();
-  }
-};
-
 // Cycles of test 1: the full 20. Each period is two TCP round trips of the
 // loop plus the robot's read and write and the lockstep polls, through the
 // node server, on a 2-core machine shared with other builds. Measured: 24 s
@@ -188,7 +170,7 @@ TEST(VirtualRobot, RlcOverTcpConvergesLikeTheInProcessPlc) {
     ref.close();
   }
 
-  Rig rig;
+  VirtualRobotRig rig;
   ASSERT_TRUE(rig.start());
   TcpLoop tcp(rig.port);
   ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
@@ -242,7 +224,7 @@ TEST(VirtualRobot, RlcOverTcpConvergesLikeTheInProcessPlc) {
 // 2. The server dies mid-run: the loop's reads fail and every command from then
 //    on is the T_min preload; the robot exits by itself, non-zero, one line.
 TEST(VirtualRobot, ServerKilledMidRunGivesPreloadAndRobotExitsNamingTheCause) {
-  Rig rig;
+  VirtualRobotRig rig;
   ASSERT_TRUE(rig.start());
   TcpLoop tcp(rig.port);
   ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
@@ -293,7 +275,7 @@ TEST(VirtualRobot, ServerKilledMidRunGivesPreloadAndRobotExitsNamingTheCause) {
 //    bridged periods, the next one latches).
 TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) {
   constexpr int kFresh = 300;  // plant periods with live feedback
-  Rig rig({"--freeze-feedback-after", std::to_string(kFresh)});
+  VirtualRobotRig rig({"--freeze-feedback-after", std::to_string(kFresh)});
   ASSERT_TRUE(rig.start());
   SupervisedTcpLoop tcp(rig.port);
   ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
@@ -352,7 +334,7 @@ TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) 
 //    periods ran.
 TEST(VirtualRobot, RealtimeModeFreeRunsAndStopsAfterMaxPeriods) {
   constexpr int kPeriods = 400;
-  Rig rig({"--realtime", "--max-periods", std::to_string(kPeriods)});
+  VirtualRobotRig rig({"--realtime", "--max-periods", std::to_string(kPeriods)});
   const auto t0 = SteadyClock::now();
   ASSERT_TRUE(rig.start());
   const auto code = rig.robot.wait_exit(20s);
@@ -373,7 +355,7 @@ TEST(VirtualRobot, RealtimeModeFreeRunsAndStopsAfterMaxPeriods) {
 
 // 5. SIGTERM stops the robot cleanly (exit 0, nothing on stderr).
 TEST(VirtualRobot, StopsOnSigterm) {
-  Rig rig;
+  VirtualRobotRig rig;
   ASSERT_TRUE(rig.start());
   rig.robot.terminate();
   const auto code = rig.robot.wait_exit(10s);

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include "../transport/snap7_server_process.hpp"
 #include "child_process.hpp"
+
+#include <rlc/transport/s7/data_block_codec.hpp>
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -131,6 +134,28 @@ class VirtualRobotProcess {
   int err_fd_{-1};
   std::string err_;
   std::optional<int> exit_code_;
+};
+
+/// The node-snap7 server with the command and feedback DBs and the virtual
+/// robot behind it, on a fresh loopback port (`extra`: more robot arguments).
+struct VirtualRobotRig {
+  static constexpr int kCommandDb = 100;
+  static constexpr int kFeedbackDb = 101;
+  std::uint16_t port{free_loopback_port()};
+  Snap7ServerProcess server{
+      port, {{kCommandDb, int(command_layout::kSize)}, {kFeedbackDb, int(feedback_layout::kSize)}}};
+  VirtualRobotProcess robot;
+  explicit VirtualRobotRig(std::vector<std::string> extra = {})
+      : robot([&] {
+          std::vector<std::string> a = {"--port", std::to_string(port), "--idle-timeout-s", "20"};
+          a.insert(a.end(), extra.begin(), extra.end());
+          return a;
+        }()) {}
+  ::testing::AssertionResult start() {
+    if (port == 0) return ::testing::AssertionFailure() << "no free loopback port";
+    if (auto r = server.start(); !r) return r;
+    return robot.start();
+  }
 };
 
 }  // namespace rlc::test

@@ -66,6 +66,7 @@
 #include <concepts>
 #include <cstdint>
 #include <string_view>
+#include <type_traits>
 
 namespace rlc {
 
@@ -187,7 +188,7 @@ struct ControlLoopConfig {
 /// `Transport`: PlcTransport<Scalar> (S7Transport, SimulatedPlc).
 /// `Supervisor`: LoopSupervisor<Scalar> (supervisor_hook.hpp).
 template <typename Controller, typename TensionSolver, typename Transport,
-          typename Supervisor = NoSupervisor>
+          typename Supervisor = SimulationOnlyNoSupervisor>
 class ControlLoop {
  public:
   using Scalar = typename Controller::Vector::Scalar;
@@ -206,6 +207,10 @@ class ControlLoop {
                 "TensionSolver must provide solve(A', tau) noexcept -> TensionResult");
   static_assert(PlcTransport<Transport, Scalar>, "Transport must satisfy PlcTransport");
   static_assert(LoopSupervisor<Supervisor, Scalar>, "Supervisor must satisfy LoopSupervisor");
+  static_assert(!(kDrivesHardware<Transport> &&
+                  std::is_same_v<Supervisor, SimulationOnlyNoSupervisor>),
+                "a transport that drives hardware needs a safety supervisor: run it in a "
+                "TherapySession (rlc/session/)");
 
   /// Validates config and geometry (throws ConfigError naming the field).
   ControlLoop(Controller& controller, const TensionSolver& solver, Transport& transport,

@@ -146,8 +146,11 @@ concept LoopSupervisor = requires(S& s, const FeedbackReview<Scalar>& f,
   noexcept->std::same_as<SupervisorDecision>;
 };
 
-/// Default supervisor: allows everything (the loop's own checks still apply).
-struct NoSupervisor {
+/// No supervisor: allows everything (the loop's own checks still apply). For
+/// simulations and tests only: ControlLoop refuses it, at compile time, with a
+/// transport that drives hardware (kDrivesHardware, e.g. S7Transport); on a
+/// robot the loop runs inside a TherapySession (session/), always supervised.
+struct SimulationOnlyNoSupervisor {
   template <typename Scalar>
   SupervisorDecision on_feedback(const FeedbackReview<Scalar>&) noexcept {
     return {};
@@ -158,6 +161,14 @@ struct NoSupervisor {
   }
 };
 
-static_assert(LoopSupervisor<NoSupervisor, double> && LoopSupervisor<NoSupervisor, float>);
+static_assert(LoopSupervisor<SimulationOnlyNoSupervisor, double> &&
+              LoopSupervisor<SimulationOnlyNoSupervisor, float>);
+
+/// True for a transport that reaches real hardware (it declares
+/// `static constexpr bool kDrivesHardware = true`).
+template <typename Transport>
+inline constexpr bool kDrivesHardware = requires {
+  requires Transport::kDrivesHardware;
+};
 
 }  // namespace rlc

@@ -232,7 +232,7 @@ class TherapySession {
     SessionStep<Scalar> out;
     if (info) out.late = account_deadline(*info);
     OperatorCommand cmd;
-    while (mailbox_.try_pop(cmd)) handle(cmd);
+    while (mailbox_.try_pop(cmd)) (void)handle(cmd);  // the answer goes to the snapshot
     prepare_period();
     if (info) {
       const Deadline d{std::chrono::nanoseconds(info->deadline_ns)};
@@ -248,7 +248,7 @@ class TherapySession {
 
   /// Applies one operator command now (the real-time thread's own use, and
   /// tests; other threads post()).
-  CommandStatus handle(const OperatorCommand& c) noexcept {
+  [[nodiscard]] CommandStatus handle(const OperatorCommand& c) noexcept {
     const CommandStatus s = apply(c);
     last_command_ = c;
     last_command_status_ = s;
@@ -382,6 +382,7 @@ class TherapySession {
     skipped_deadlines_ += static_cast<std::uint64_t>(skipped);
     consecutive_late_ += static_cast<int>(std::min<std::int64_t>(skipped, 1 << 20));
     if (late) ++consecutive_late_;
+    consecutive_late_ = std::min(consecutive_late_, 1 << 30);
     if (late || skipped > 0) ++late_periods_;
     if (consecutive_late_ > config_.max_deadline_misses && !loop_.supervisor().faulted())
       (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, consecutive_late_);

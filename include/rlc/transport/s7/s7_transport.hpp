@@ -23,6 +23,9 @@ struct S7TransportConfig {
 
 class S7Transport {
  public:
+  /// A real PLC: ControlLoop refuses to run it without a safety supervisor.
+  static constexpr bool kDrivesHardware = true;
+
   explicit S7Transport(S7TransportConfig config) : cfg_(config), client_(std::move(config.client)) {
     if (cfg_.command_offset % 2 != 0)
       detail::throw_config_error("s7.command_offset", cfg_.command_offset, "must be even");

@@ -1,0 +1,281 @@
+// The therapy session as a user runs it on hardware — `plc_loop --plc HOST` —
+// against the virtual robot (node-snap7 server + the leg plant process) over
+// TCP: convergence like the in-process stub, a server killed mid-training, a
+// frozen PLC. plc_loop is paced at 1 kHz in real time here.
+#include "virtual_robot_process.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <rlc/learning/learned_profile.hpp>
+#include <rlc/transport/s7/s7.hpp>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using namespace std::chrono_literals;
+using namespace rlc;
+using nlohmann::json;
+using test::VirtualRobotRig;
+namespace fs = std::filesystem;
+
+const std::string kPlcLoop = RLC_PLC_LOOP_EXE;
+
+struct Scratch {
+  fs::path dir;
+  explicit Scratch(const std::string& name)
+      : dir(fs::temp_directory_path() / (name + "." + std::to_string(::getpid()))) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  std::string file(const std::string& n) const { return (dir / n).string(); }
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string l; std::getline(s, l);) out.push_back(l);
+  return out;
+}
+
+/// The default scenario with [loop] max_sequence_lag = 1: the robot answers
+/// each command within a period, but a read may still see the previous echo.
+std::string lag_one_scenario(const Scratch& s) {
+  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
+  const auto at = text.find("max_sequence_lag = 0");
+  if (at == std::string::npos) return {};
+  text.replace(at, 20, "max_sequence_lag = 1");
+  const std::string path = s.file("lag1.toml");
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// plc_loop running as a child process, stdout and stderr to files.
+struct PlcLoopProcess {
+  pid_t pid{-1};
+  std::string out, err;
+  PlcLoopProcess(const Scratch& s, std::vector<std::string> args)
+      : out(s.file("stdout.txt")), err(s.file("stderr.txt")) {
+    args.insert(args.begin(), kPlcLoop);
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid = test::spawn_child(std::move(args), o, e, {});
+    ::close(o);
+    ::close(e);
+  }
+  ~PlcLoopProcess() {
+    if (pid > 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+  /// Exit code, or -1 when it did not exit within `timeout` (then killed).
+  int wait(std::chrono::seconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      const pid_t r = ::waitpid(pid, &status, WNOHANG);
+      if (r == pid) {
+        pid = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+};
+
+std::vector<std::string> plc_args(const VirtualRobotRig& rig) {
+  return {"--plc",         "127.0.0.1",
+          "--port",        std::to_string(rig.port),
+          "--db-command",  std::to_string(VirtualRobotRig::kCommandDb),
+          "--db-feedback", std::to_string(VirtualRobotRig::kFeedbackDb)};
+}
+
+std::vector<std::array<double, 2>> training_rms(const json& j) {
+  std::vector<std::array<double, 2>> out;
+  for (const auto& c : j.at("cycles"))
+    if (c.at("state") == "training")
+      out.push_back({c["pos_rms_rad"][0].get<double>(), c["pos_rms_rad"][1].get<double>()});
+  return out;
+}
+
+// Column `name` of a session log header line.
+int column(const std::string& header, const std::string& name) {
+  std::stringstream s(header);
+  int k = 0;
+  for (std::string f; std::getline(s, f, ','); ++k)
+    if (f == name) return k;
+  return -1;
+}
+std::string field(const std::string& line, int k) {
+  std::stringstream s(line);
+  std::string f;
+  for (int i = 0; i <= k; ++i) std::getline(s, f, ',');
+  return f;
+}
+
+// 1. 20 cycles of RLC through the session over TCP converge like the same
+//    session on the in-process stub PLC: per-cycle RMS within 2× either way.
+TEST(SessionOverTcp, TwentyCyclesConvergeWithinTwiceTheInProcessStub) {
+  Scratch s("rlc_session_tcp");
+  const std::string scenario = lag_one_scenario(s);
+  ASSERT_FALSE(scenario.empty());
+  json stub;
+  {
+    PlcLoopProcess p(s, {"--cycles", "20", "--json", "--scenario", scenario});
+    ASSERT_EQ(p.wait(120s), 0) << read_text(p.err);
+    stub = json::parse(read_text(p.out));
+  }
+  VirtualRobotRig rig;
+  ASSERT_TRUE(rig.start());
+  auto args = plc_args(rig);
+  // Lateness is not under test here (a shared CI machine without SCHED_FIFO);
+  // the deadline budget has its own tests (ctest -L session).
+  for (const char* a : {"--cycles", "20", "--json", "--max-deadline-misses", "1000000"})
+    args.push_back(a);
+  args.push_back("--scenario");
+  args.push_back(scenario);
+  PlcLoopProcess p(s, args);
+  const int code = p.wait(150s);
+  ASSERT_EQ(code, 0) << read_text(p.err);
+  const json tcp = json::parse(read_text(p.out));
+  EXPECT_EQ(tcp.at("transport"), "s7");
+  EXPECT_EQ(tcp.at("state"), "done");
+  const auto a = training_rms(tcp), b = training_rms(stub);
+  ASSERT_EQ(a.size(), 20u);
+  ASSERT_EQ(b.size(), 20u);
+  double worst = 1;
+  for (std::size_t c = 0; c < a.size(); ++c)
+    for (int j = 0; j < 2; ++j) {
+      const double ratio = std::max(a[c][j] / b[c][j], b[c][j] / a[c][j]);
+      EXPECT_LE(ratio, 2.0) << "training cycle " << c + 1 << " joint " << j << ": tcp " << a[c][j]
+                            << " stub " << b[c][j];
+      worst = std::max(worst, ratio);
+    }
+  for (int j = 0; j < 2; ++j) EXPECT_LT(a.back()[j], 0.2 * a.front()[j]);  // it learned
+  std::printf(
+      "20 training cycles over TCP: worst per-cycle ratio to the stub %.4f; late periods "
+      "%s, safe-output periods %s\n",
+      worst, tcp["statistics"]["late_periods"].dump().c_str(),
+      tcp["statistics"]["safe_output_periods"].dump().c_str());
+}
+
+// 2. The server dies mid-training: the fault latches within the watchdog
+//    window, the log (complete, under its final name) and the profile are
+//    saved, and plc_loop exits non-zero with one line naming the cause.
+TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) {
+  Scratch s("rlc_session_kill");
+  VirtualRobotRig rig;
+  ASSERT_TRUE(rig.start());
+  auto args = plc_args(rig);
+  for (const char* a : {"--cycles", "50", "--ramp-s", "1", "--max-deadline-misses", "1000000"})
+    args.push_back(a);
+  args.insert(args.end(), {"--out", s.dir.string(), "--profile", s.file("p.rlcprof")});
+  PlcLoopProcess p(s, args);
+  // Wait until the log shows training, then kill the server.
+  const std::string partial = s.file("session_log.csv.partial");
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  bool training = false;
+  while (!training && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(200ms);
+    training = read_text(partial).find(",training,") != std::string::npos;
+  }
+  ASSERT_TRUE(training) << "never reached training: " << read_text(p.err);
+  std::this_thread::sleep_for(1s);  // a second of learning
+  rig.server.kill_hard();
+  const int code = p.wait(30s);
+  EXPECT_EQ(code, 1);
+  const auto err = lines_of(read_text(p.err));
+  ASSERT_EQ(err.size(), 1u) << read_text(p.err);
+  EXPECT_NE(err[0].find("plc_loop: fault"), std::string::npos) << err[0];
+  EXPECT_NE(err[0].find("feedback"), std::string::npos) << err[0];
+  // The log: complete (renamed), the fault within the watchdog window of the
+  // first failed read.
+  ASSERT_TRUE(fs::exists(s.file("session_log.csv")));
+  EXPECT_FALSE(fs::exists(partial));
+  const auto rows = lines_of(read_text(s.file("session_log.csv")));
+  ASSERT_GT(rows.size(), 2u);
+  const int state = column(rows[0], "state"), read = column(rows[0], "read_status");
+  ASSERT_GE(state, 0);
+  ASSERT_GE(read, 0);
+  long first_failed = -1, first_fault = -1;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (first_failed < 0 && field(rows[i], read) != "ok") first_failed = long(i);
+    if (first_fault < 0 && field(rows[i], state) == "fault") first_fault = long(i);
+  }
+  ASSERT_GT(first_failed, 0);
+  ASSERT_GT(first_fault, 0);
+  const int window = 2;  // safety.max_stale_periods of the default scenario
+  EXPECT_LE(first_fault - first_failed, window) << rows[std::size_t(first_fault)];
+  EXPECT_EQ(field(rows.back(), state), "fault");
+  // The profile saved at the fault loads and holds what was learned.
+  const LearnedProfile prof = load_profile(s.file("p.rlcprof"));
+  EXPECT_TRUE(std::any_of(prof.k_hat.begin(), prof.k_hat.end(), [](double v) { return v != 0; }));
+  EXPECT_FALSE(fs::exists(s.file("p.rlcprof.tmp")));
+}
+
+// 3. A frozen PLC (its feedback DB never changes): the session never leaves
+//    soft start, nothing but the T_min preload goes out (the first command
+//    included), the stale-feedback fault latches within the watchdog window,
+//    and plc_loop exits non-zero naming the cause.
+TEST(SessionOverTcp, FrozenPlcGetsOnlyThePreloadAndTheSessionExitsNamingTheCause) {
+  Scratch s("rlc_session_frozen");
+  VirtualRobotRig rig({"--freeze-feedback-after", "0"});
+  ASSERT_TRUE(rig.start());
+  auto args = plc_args(rig);
+  args.insert(args.end(), {"--out", s.dir.string()});
+  PlcLoopProcess p(s, args);
+  EXPECT_EQ(p.wait(30s), 1);
+  const auto err = lines_of(read_text(p.err));
+  ASSERT_EQ(err.size(), 1u) << read_text(p.err);
+  EXPECT_NE(err[0].find("feedback stale"), std::string::npos) << err[0];
+  const auto rows = lines_of(read_text(s.file("session_log.csv")));
+  ASSERT_GT(rows.size(), 1u);
+  const int state = column(rows[0], "state"), t0 = column(rows[0], "tension_0_n");
+  ASSERT_GE(t0, 0);
+  long first_fault = -1;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::string st = field(rows[i], state);
+    EXPECT_TRUE(st == "soft_start" || st == "fault") << rows[i];
+    for (int r = 0; r < 6; ++r) EXPECT_EQ(std::stod(field(rows[i], t0 + r)), 10.0) << rows[i];
+    if (first_fault < 0 && st == "fault") first_fault = long(i);
+  }
+  // Row 1 is period 0 (no echo judged yet); periods 1..2 are bridged; 3 latches.
+  EXPECT_EQ(first_fault, 4);
+  // What the server holds as the command: the preload.
+  S7ClientConfig c;
+  c.host = "127.0.0.1";
+  c.port = rig.port;
+  S7Client observer(c);
+  ASSERT_EQ(observer.connect(TransportClock::now() + 3s), TransportStatus::kOk);
+  CommandBuffer on_server{};
+  ASSERT_EQ(observer.read_db(VirtualRobotRig::kCommandDb, 0, on_server, TransportClock::now() + 1s),
+            TransportStatus::kOk);
+  BasicCommandBlock<double> held;
+  ASSERT_EQ(decode(on_server, held), CodecStatus::kOk);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(held.tension_n[0][i], 10.0) << i;
+}
+
+}  // namespace
