@@ -1,11 +1,13 @@
 // One six-rope tension solve at gait-like torques: the bounded active-set
-// solver and the paper's pseudo-inverse (eq. 22). Postures and torques come
-// from a pre-generated table (paper gait at random phases; leg gravity plus a
-// random disturbance of up to ±25 N·m hip, ±12 N·m knee) walked in order, so
-// the branch predictor cannot learn one case. 5 repetitions: mean, median,
-// stddev and max (worst repetition). Target: BM_TensionSolveBounded median
-// ≤ 1 µs (Release).
+// solver, Pott's closed form and the paper's pseudo-inverse (eq. 22). Postures
+// and torques come from a pre-generated table (paper gait at random phases;
+// leg gravity plus a random disturbance of up to ±25 N·m hip, ±12 N·m knee)
+// walked in order, so the branch predictor cannot learn one case. Statistics
+// from latency.hpp: 5 repetitions (mean, median, stddev, max) and single-call
+// latency counters. Target: BM_TensionSolveBounded median ≤ 250 ns (Release).
 #include <benchmark/benchmark.h>
+
+#include "latency.hpp"
 
 #include <rlc/cable/cable.hpp>
 #include <rlc/trajectory/trajectory.hpp>
@@ -17,13 +19,7 @@
 
 namespace {
 
-double cable_max_of(const std::vector<double>& v) {
-  return *std::max_element(v.begin(), v.end());
-}
-
-void cable_stats(benchmark::internal::Benchmark* b) {
-  b->Repetitions(5)->ReportAggregatesOnly(true)->ComputeStatistics("max", cable_max_of);
-}
+using rlc::bench::with_stats;
 
 struct CableCase {
   Eigen::Matrix<double, 2, 6> a;
@@ -59,18 +55,29 @@ void run_solves(benchmark::State& state, const Solver& solver) {
     k = (k + 1) & (cases.size() - 1);
   }
   state.SetItemsProcessed(state.iterations());
+  rlc::bench::add_latency_counters(state, [&](int i) {
+    const auto& c = cases[static_cast<std::size_t>(i) & (cases.size() - 1)];
+    auto res = solver.solve(c.a, c.tau_nm);
+    benchmark::DoNotOptimize(res);
+  });
 }
 
 void BM_TensionSolveBounded(benchmark::State& state) {
   const rlc::BoundedTensionSolver<double> solver;
   run_solves(state, solver);
 }
-BENCHMARK(BM_TensionSolveBounded)->Apply(cable_stats);
+BENCHMARK(BM_TensionSolveBounded)->Apply(with_stats);
+
+void BM_TensionSolveClosedForm(benchmark::State& state) {
+  const rlc::ClosedFormTensionSolver<double> solver;
+  run_solves(state, solver);
+}
+BENCHMARK(BM_TensionSolveClosedForm)->Apply(with_stats);
 
 void BM_TensionSolvePinv(benchmark::State& state) {
   const rlc::PseudoInverseTensionSolver<double> solver;
   run_solves(state, solver);
 }
-BENCHMARK(BM_TensionSolvePinv)->Apply(cable_stats);
+BENCHMARK(BM_TensionSolvePinv)->Apply(with_stats);
 
 }  // namespace
