@@ -4,16 +4,22 @@
 // leg gravity plus a random disturbance of up to ±25 N·m hip, ±12 N·m knee)
 // walked in order, so the branch predictor cannot learn one case. Statistics
 // from latency.hpp: 5 repetitions (mean, median, stddev, max) and single-call
-// latency counters. Target: BM_TensionSolveBounded median ≤ 250 ns (Release).
+// latency counters. BM_TensionSolveBounded also reports worst_solve_ns, its
+// slowest single solve over a near-edge grid (near_edge_grid below). Targets:
+// BM_TensionSolveBounded median ≤ 250 ns, worst_solve_ns ≤ 1 µs (Release).
 #include <benchmark/benchmark.h>
 
 #include "latency.hpp"
 
 #include <rlc/cable/cable.hpp>
+#include <rlc/core/math.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -45,6 +51,95 @@ std::vector<CableCase> cable_cases() {
   return cases;
 }
 
+using V2 = Eigen::Vector2d;
+
+double cross(const V2& o, const V2& a, const V2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+/// Torque polygon at A′ for the default limits [10 N, 400 N]: convex hull
+/// (counter-clockwise) of the 2^6 corner torques, by Andrew's monotone chain,
+/// independent of the solver's own zonotope code.
+std::vector<V2> torque_hull(const Eigen::Matrix<double, 2, 6>& a) {
+  std::vector<V2> pts;
+  for (int code = 0; code < 64; ++code) {
+    Eigen::Matrix<double, 6, 1> t;
+    for (int i = 0; i < 6; ++i) t[i] = (code >> i) & 1 ? 400.0 : 10.0;
+    pts.push_back(a * t);
+  }
+  std::sort(pts.begin(), pts.end(), [](const V2& p, const V2& q) {
+    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
+  });
+  std::vector<V2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (const auto& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0) --k;
+    h[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+/// Near-edge grid, the cases where the bounded solver does the most work
+/// (tests/cable/test_grid.cpp checks its answers on a denser one): 20 × 10
+/// postures over the gait's range of motion with slack (hip −25…20°, knee
+/// −2…60°), default geometry; at each, τ on every vertex and edge midpoint of
+/// the torque polygon and 1e-9, 1e-6, 1e-3, 1 N·m inside and outside (edge
+/// normal, or the vertex's outer bisector).
+std::vector<CableCase> near_edge_grid() {
+  const auto geometry = rlc::RopeGeometry<double>::default_for(0.429, 0.431, 0.93);
+  constexpr double kOffsets[] = {0, 1e-9, 1e-6, 1e-3, 1};
+  std::vector<CableCase> grid;
+  for (int ih = 0; ih < 20; ++ih)
+    for (int ik = 0; ik < 10; ++ik) {
+      const V2 q(rlc::deg_to_rad(-25.0 + 45.0 * ih / 19.0),
+                 rlc::deg_to_rad(-2.0 + 62.0 * ik / 9.0));
+      const auto a = rlc::structure_matrix(geometry, q);
+      const auto hull = torque_hull(a);
+      const std::size_t n = hull.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        const V2 p = hull[k], next = hull[(k + 1) % n], prev = hull[(k + n - 1) % n];
+        const V2 e = (next - p).normalized(), e_prev = (p - prev).normalized();
+        const V2 normal(e.y(), -e.x()), normal_prev(e_prev.y(), -e_prev.x());  // outward
+        const V2 bisector = (normal + normal_prev).normalized();
+        for (int where = 0; where < 2; ++where) {  // vertex p, midpoint of edge p–next
+          const V2 base = where == 0 ? p : V2((p + next) / 2);
+          const V2 dir = where == 0 ? bisector : normal;
+          for (double off : kOffsets)
+            for (int sgn = off == 0 ? 1 : -1; sgn <= 1; sgn += 2)
+              grid.push_back({a, base + sgn * off * dir});
+        }
+      }
+    }
+  return grid;
+}
+
+/// Slowest single solve (ns) over `cases`: each solve timed on its own with
+/// steady_clock, best of `passes` per case (a preempted solve is timed again
+/// in another pass), the max over cases. Passes walk the whole list rather than
+/// repeating a case back to back, so the branch predictor is no better trained
+/// than in a control loop. Includes the clock reads (~20 ns): an upper bound.
+template <typename Solver>
+double worst_single_solve_ns(const Solver& solver, const std::vector<CableCase>& cases,
+                             int passes = 5) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<std::int64_t> best(cases.size(), std::numeric_limits<std::int64_t>::max());
+  for (int pass = 0; pass < passes; ++pass)
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      const auto t0 = Clock::now();
+      auto res = solver.solve(cases[k].a, cases[k].tau_nm);
+      benchmark::DoNotOptimize(res);
+      const auto t1 = Clock::now();
+      best[k] = std::min<std::int64_t>(
+          best[k], std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count());
+    }
+  return static_cast<double>(*std::max_element(best.begin(), best.end()));
+}
+
 template <typename Solver>
 void run_solves(benchmark::State& state, const Solver& solver) {
   const auto cases = cable_cases();
@@ -65,6 +160,9 @@ void run_solves(benchmark::State& state, const Solver& solver) {
 void BM_TensionSolveBounded(benchmark::State& state) {
   const rlc::BoundedTensionSolver<double> solver;
   run_solves(state, solver);
+  const auto grid = near_edge_grid();
+  state.counters["worst_solve_ns"] = worst_single_solve_ns(solver, grid);
+  state.counters["near_edge_cases"] = static_cast<double>(grid.size());
 }
 BENCHMARK(BM_TensionSolveBounded)->Apply(with_stats);
 
