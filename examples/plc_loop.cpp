@@ -51,9 +51,10 @@ struct CycleRow {
 struct Options {
   int cycles{0};
   std::string out_dir, profile, patient;
-  bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false};
+  bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false}, await_echo{false};
   double ramp_s{SessionConfig{}.ramp_s}, guidance{1.0}, speed{0};
   int max_deadline_misses{SessionConfig{}.max_deadline_misses};
+  double io_periods{SessionConfig{}.io_periods};
 };
 
 // The operator's side, the same for the stub and the PLC: start at once, soft
@@ -84,7 +85,8 @@ class Operator {
   std::vector<CycleRow> rows_;
 };
 
-json to_json(const SessionStatus& st, const Operator& op, const Scenario& sc, bool real) {
+json to_json(const SessionStatus& st, const Operator& op, const Scenario& sc, bool real,
+             const std::string& realtime) {
   json cycles = json::array();
   for (const auto& r : op.rows())
     cycles.push_back({{"cycle", r.cycle},
@@ -111,7 +113,8 @@ json to_json(const SessionStatus& st, const Operator& op, const Scenario& sc, bo
             {"late_periods", st.late_periods},
             {"skipped_deadlines", st.skipped_deadlines},
             {"log_dropped", st.log_dropped}}},
-          {"fault", fault}};
+          {"fault", fault},
+          {"realtime", real ? json(realtime) : json(nullptr)}};
 }
 
 void print_text(const SessionStatus& st, const Operator& op, const Scenario& sc, const Options& o,
@@ -142,11 +145,12 @@ void print_text(const SessionStatus& st, const Operator& op, const Scenario& sc,
 
 template <typename Session>
 int report(Session& s, const Operator& op, const Scenario& sc, const Options& o, bool real,
-           const std::string& timing) {
+           const std::string& timing, const std::string& realtime = {}) {
   const SessionStatus st = s.status();
   if (o.json) {
-    std::printf("%s\n", to_json(st, op, sc, real).dump(2).c_str());
+    std::printf("%s\n", to_json(st, op, sc, real, realtime).dump(2).c_str());
   } else {
+    if (real) std::printf("%s\n", realtime.c_str());  // what SCHED_FIFO / mlockall got
     print_text(st, op, sc, o, real, timing);
   }
   s.close();  // saves the profile (atomically), completes and renames the log
@@ -229,6 +233,15 @@ int run_session(int argc, char** argv) {
                  "with --plc: late periods in a row tolerated before the deadline fault "
                  "(default 3; a period is late when it starts more than dt/2 after its deadline)")
       ->check(examples::in_range(0, 1000000));
+  app.add_flag("--await-echo", o.await_echo,
+               "with --plc: read the feedback again (until its deadline) until it echoes the "
+               "last command, for a PLC that answers within the period but not always before "
+               "the next read");
+  app.add_option("--io-periods", o.io_periods,
+                 "with --plc: the command write must finish within this many control periods of "
+                 "the period's deadline, the feedback read within half of it (default 0.9; above "
+                 "1 only for a test PLC slower than the loop)")
+      ->check(examples::in_range(0.01, 100.0));
   const auto* plc_opt =
       app.add_option("--plc", host, "HOST: run against a real S7 PLC in real time (default: stub)");
   const auto* port_opt = app.add_option("--port", port, "ISO-on-TCP port (default 102)")
@@ -277,6 +290,7 @@ int run_session(int argc, char** argv) {
   cfg.fresh_start = o.fresh;
   cfg.patient_id = o.patient;
   cfg.max_deadline_misses = o.max_deadline_misses;
+  cfg.io_periods = o.io_periods;
   if (!o.out_dir.empty())
     cfg.log_path = (examples::prepare_output_dir(o.out_dir) / "session_log.csv").string();
   std::signal(SIGINT, on_signal);
@@ -299,7 +313,9 @@ int run_session(int argc, char** argv) {
       return report(s, op, sc, o, false, "");
     });
   }
-  S7Transport plc(sc.s7_transport_config());
+  S7TransportConfig s7 = sc.s7_transport_config();
+  s7.await_echo = o.await_echo;
+  S7Transport plc(s7);
   if (const auto st = plc.connect(TransportClock::now() + std::chrono::seconds(3));
       st != TransportStatus::kOk) {
     std::fprintf(stderr, "plc_loop: connect to %s:%u failed: %s\n", s7c.client.host.c_str(),
@@ -324,8 +340,7 @@ int run_session(int argc, char** argv) {
     }
     rt.join();
     op.poll(s);
-    std::printf("%s\n", result.realtime.message.c_str());
-    return report(s, op, sc, o, true, result.timing.summary());
+    return report(s, op, sc, o, true, result.timing.summary(), result.realtime.message);
   });
 }
 

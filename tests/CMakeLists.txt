@@ -15,8 +15,18 @@ function(rlc_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE rlc_test_support GTest::gtest_main ${ARG_LIBS})
+  # gtest_discover_tests takes one value per property: the first label here,
+  # all of them from an include file that runs after the discovered tests.
+  list(GET ARG_LABELS 0 _first_label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${ARG_LABELS}" ${ARG_PROPERTIES})
+                       PROPERTIES LABELS "${_first_label}" ${ARG_PROPERTIES})
+  list(LENGTH ARG_LABELS _count)
+  if(_count GREATER 1)
+    set(_labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${_labels_file}
+         "set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_labels_file})
+  endif()
 endfunction()
 
 # One folder per component, each with its own CMakeLists.txt.

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -59,14 +60,24 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-/// The default scenario with [loop] max_sequence_lag = 1: the robot answers
-/// each command within a period, but a read may still see the previous echo.
-std::string lag_one_scenario(const Scratch& s) {
+/// Stale-feedback window of the TCP scenario (periods bridged before the fault).
+constexpr int kStaleWindow = 50;
+
+/// The default scenario for a virtual PLC on a shared machine: [loop]
+/// max_sequence_lag = 1 (the robot answers each command within a period, but a
+/// read may still see the previous echo) and [safety] max_stale_periods = 50
+/// (the node server and the robot are not real-time processes; a real PLC's
+/// window is the scenario's 2).
+std::string tcp_scenario(const Scratch& s) {
   std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
-  const auto at = text.find("max_sequence_lag = 0");
-  if (at == std::string::npos) return {};
-  text.replace(at, 20, "max_sequence_lag = 1");
-  const std::string path = s.file("lag1.toml");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"max_sequence_lag = 0", "max_sequence_lag = 1"},
+        {"max_stale_periods = 2", "max_stale_periods = " + std::to_string(kStaleWindow)}}) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) return {};
+    text.replace(at, from.size(), to);
+  }
+  const std::string path = s.file("tcp.toml");
   std::ofstream(path) << text;
   return path;
 }
@@ -106,11 +117,18 @@ struct PlcLoopProcess {
   }
 };
 
-std::vector<std::string> plc_args(const VirtualRobotRig& rig) {
-  return {"--plc",         "127.0.0.1",
-          "--port",        std::to_string(rig.port),
-          "--db-command",  std::to_string(VirtualRobotRig::kCommandDb),
-          "--db-feedback", std::to_string(VirtualRobotRig::kFeedbackDb)};
+// The node server's round trips sometimes exceed a 1 ms period on a shared
+// CI machine: the transport deadlines get 20 periods, the read waits for the
+// echo of the last command (the lockstep robot steps its plant once per
+// command, so simulated time stays exact and the run is the stub's), and
+// lateness is not judged here (the session tests cover the deadline budget).
+std::vector<std::string> plc_args(const VirtualRobotRig& rig, const std::string& scenario) {
+  std::vector<std::string> a = {"--scenario", scenario, "--plc", "127.0.0.1"};
+  a.insert(a.end(), {"--port", std::to_string(rig.port)});
+  a.insert(a.end(), {"--db-command", std::to_string(VirtualRobotRig::kCommandDb)});
+  a.insert(a.end(), {"--db-feedback", std::to_string(VirtualRobotRig::kFeedbackDb)});
+  a.insert(a.end(), {"--io-periods", "20", "--max-deadline-misses", "1000000", "--await-echo"});
+  return a;
 }
 
 std::vector<std::array<double, 2>> training_rms(const json& j) {
@@ -140,7 +158,7 @@ std::string field(const std::string& line, int k) {
 //    session on the in-process stub PLC: per-cycle RMS within 2× either way.
 TEST(SessionOverTcp, TwentyCyclesConvergeWithinTwiceTheInProcessStub) {
   Scratch s("rlc_session_tcp");
-  const std::string scenario = lag_one_scenario(s);
+  const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
   json stub;
   {
@@ -148,15 +166,10 @@ TEST(SessionOverTcp, TwentyCyclesConvergeWithinTwiceTheInProcessStub) {
     ASSERT_EQ(p.wait(120s), 0) << read_text(p.err);
     stub = json::parse(read_text(p.out));
   }
-  VirtualRobotRig rig;
+  VirtualRobotRig rig({"--at-rest"});  // the leg at rest, as the stub PLC starts it
   ASSERT_TRUE(rig.start());
-  auto args = plc_args(rig);
-  // Lateness is not under test here (a shared CI machine without SCHED_FIFO);
-  // the deadline budget has its own tests (ctest -L session).
-  for (const char* a : {"--cycles", "20", "--json", "--max-deadline-misses", "1000000"})
-    args.push_back(a);
-  args.push_back("--scenario");
-  args.push_back(scenario);
+  auto args = plc_args(rig, scenario);
+  for (const char* a : {"--cycles", "20", "--json"}) args.push_back(a);
   PlcLoopProcess p(s, args);
   const int code = p.wait(150s);
   ASSERT_EQ(code, 0) << read_text(p.err);
@@ -187,11 +200,12 @@ TEST(SessionOverTcp, TwentyCyclesConvergeWithinTwiceTheInProcessStub) {
 //    saved, and plc_loop exits non-zero with one line naming the cause.
 TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) {
   Scratch s("rlc_session_kill");
+  const std::string scenario = tcp_scenario(s);
+  ASSERT_FALSE(scenario.empty());
   VirtualRobotRig rig;
   ASSERT_TRUE(rig.start());
-  auto args = plc_args(rig);
-  for (const char* a : {"--cycles", "50", "--ramp-s", "1", "--max-deadline-misses", "1000000"})
-    args.push_back(a);
+  auto args = plc_args(rig, scenario);
+  for (const char* a : {"--cycles", "50", "--ramp-s", "1"}) args.push_back(a);
   args.insert(args.end(), {"--out", s.dir.string(), "--profile", s.file("p.rlcprof")});
   PlcLoopProcess p(s, args);
   // Wait until the log shows training, then kill the server.
@@ -210,25 +224,31 @@ TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) 
   const auto err = lines_of(read_text(p.err));
   ASSERT_EQ(err.size(), 1u) << read_text(p.err);
   EXPECT_NE(err[0].find("plc_loop: fault"), std::string::npos) << err[0];
-  EXPECT_NE(err[0].find("feedback"), std::string::npos) << err[0];
+  // The link loss shows first as failing reads or as failing writes (the
+  // command heartbeat), whichever call meets the dead link first.
+  EXPECT_TRUE(err[0].find("feedback reads failing") != std::string::npos ||
+              err[0].find("command heartbeat lost") != std::string::npos)
+      << err[0];
   // The log: complete (renamed), the fault within the watchdog window of the
-  // first failed read.
+  // first failed call.
   ASSERT_TRUE(fs::exists(s.file("session_log.csv")));
   EXPECT_FALSE(fs::exists(partial));
   const auto rows = lines_of(read_text(s.file("session_log.csv")));
   ASSERT_GT(rows.size(), 2u);
-  const int state = column(rows[0], "state"), read = column(rows[0], "read_status");
+  const int state = column(rows[0], "state"), read = column(rows[0], "read_status"),
+            write = column(rows[0], "write_status");
   ASSERT_GE(state, 0);
   ASSERT_GE(read, 0);
+  ASSERT_GE(write, 0);
   long first_failed = -1, first_fault = -1;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    if (first_failed < 0 && field(rows[i], read) != "ok") first_failed = long(i);
+    if (first_failed < 0 && (field(rows[i], read) != "ok" || field(rows[i], write) != "ok"))
+      first_failed = long(i);
     if (first_fault < 0 && field(rows[i], state) == "fault") first_fault = long(i);
   }
   ASSERT_GT(first_failed, 0);
   ASSERT_GT(first_fault, 0);
-  const int window = 2;  // safety.max_stale_periods of the default scenario
-  EXPECT_LE(first_fault - first_failed, window) << rows[std::size_t(first_fault)];
+  EXPECT_LE(first_fault - first_failed, kStaleWindow) << rows[std::size_t(first_fault)];
   EXPECT_EQ(field(rows.back(), state), "fault");
   // The profile saved at the fault loads and holds what was learned.
   const LearnedProfile prof = load_profile(s.file("p.rlcprof"));
@@ -242,9 +262,11 @@ TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) 
 //    and plc_loop exits non-zero naming the cause.
 TEST(SessionOverTcp, FrozenPlcGetsOnlyThePreloadAndTheSessionExitsNamingTheCause) {
   Scratch s("rlc_session_frozen");
+  const std::string scenario = tcp_scenario(s);
+  ASSERT_FALSE(scenario.empty());
   VirtualRobotRig rig({"--freeze-feedback-after", "0"});
   ASSERT_TRUE(rig.start());
-  auto args = plc_args(rig);
+  auto args = plc_args(rig, scenario);
   args.insert(args.end(), {"--out", s.dir.string()});
   PlcLoopProcess p(s, args);
   EXPECT_EQ(p.wait(30s), 1);
@@ -262,8 +284,10 @@ TEST(SessionOverTcp, FrozenPlcGetsOnlyThePreloadAndTheSessionExitsNamingTheCause
     for (int r = 0; r < 6; ++r) EXPECT_EQ(std::stod(field(rows[i], t0 + r)), 10.0) << rows[i];
     if (first_fault < 0 && st == "fault") first_fault = long(i);
   }
-  // Row 1 is period 0 (no echo judged yet); periods 1..2 are bridged; 3 latches.
-  EXPECT_EQ(first_fault, 4);
+  // Row 1 is period 0 (no echo judged yet); from period 1 on the echo never
+  // advances: periods 1 .. window are bridged, period window + 1 latches (row
+  // window + 2).
+  EXPECT_EQ(first_fault, kStaleWindow + 2);
   // What the server holds as the command: the preload.
   S7ClientConfig c;
   c.host = "127.0.0.1";

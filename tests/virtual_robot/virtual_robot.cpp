@@ -3,7 +3,7 @@
 //
 //   rlc_virtual_robot --port P [--host 127.0.0.1] [--command-db 100] [--feedback-db 101]
 //                     [--max-periods N] [--realtime] [--idle-timeout-s S]
-//                     [--freeze-feedback-after N]
+//                     [--freeze-feedback-after N] [--at-rest]
 //
 // Design (why two processes): the S7 server is the node-snap7 test server
 // (tests/transport/snap7_server/server.js), i.e. real Snap7 server code, not a
@@ -34,6 +34,8 @@
 // 2 on bad arguments. Only loopback hosts are accepted. Prints "ready" on
 // stdout once the initial feedback block is on the server.
 //
+// --at-rest: the leg starts at the gait's phase-0 posture with zero velocity
+// (a patient at rest before a session) instead of on the gait.
 // --freeze-feedback-after N: after N plant periods the feedback bytes stop
 // changing (SimulatedPlc::freeze_feedback: a frozen PLC; the plant still moves).
 #include <rlc/control/presets.hpp>
@@ -70,6 +72,7 @@ struct Options {
   bool realtime{false};
   double idle_timeout_s{10.0};
   long long freeze_after{-1};
+  bool at_rest{false};
 };
 
 [[noreturn]] void usage_error(const std::string& why) {
@@ -115,6 +118,8 @@ Options parse(int argc, char** argv) {
       o.freeze_after = parse_int(a, value(), 0, 1'000'000'000);
     } else if (a == "--realtime") {
       o.realtime = true;
+    } else if (a == "--at-rest") {
+      o.at_rest = true;
     } else {
       usage_error("unknown option '" + std::string(a) + "'");
     }
@@ -123,15 +128,16 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-/// The default scenario's plant, started on the gait at phase 0 (as the
-/// in-process loop tests start it).
-rlc::SimulatedPlcConfig<double> default_plant() {
+/// The default scenario's plant, started on the gait at phase 0 with its
+/// velocity (as the in-process loop tests start it), or at rest (`at_rest`:
+/// as a session's stub PLC starts it, rlc/scenario/session.hpp).
+rlc::SimulatedPlcConfig<double> default_plant(bool at_rest) {
   const auto gait = rlc::presets::paper_gait<double>();
   rlc::SimulatedPlcConfig<double> c;
   c.omega_rad_s = gait.omega_rad_s();
   const auto start = gait.at_phase(0.0, 1.0);
   c.initial_position_rad = start.position;
-  c.initial_velocity_rad_s = start.velocity;
+  c.initial_velocity_rad_s = at_rest ? Eigen::Vector2d::Zero() : Eigen::Vector2d(start.velocity);
   return c;
 }
 
@@ -164,7 +170,7 @@ int main(int argc, char** argv) {
   const auto cmd_db = static_cast<std::uint16_t>(o.command_db);
   const auto fb_db = static_cast<std::uint16_t>(o.feedback_db);
 
-  rlc::SimulatedPlc<double> plc(default_plant());
+  rlc::SimulatedPlc<double> plc(default_plant(o.at_rest));
   if (const auto s = client.write_db(fb_db, 0, plc.feedback_bytes(), Clock::now() + 1s);
       s != rlc::TransportStatus::kOk)
     gone(o, "write", o.feedback_db, s);

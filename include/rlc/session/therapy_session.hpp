@@ -76,6 +76,11 @@ struct SessionConfig {
   double guidance{1.0};        ///< guidance on the gait, [0, 1]; changes are ramped
   int max_deadline_misses{3};  ///< late periods in a row tolerated; one more latches
   double late_fraction{0.5};   ///< late: start > late_fraction × dt after the deadline, (0, 1]
+  /// The write must complete within io_periods × dt of the period's deadline,
+  /// the read within half of that (defaults: 0.45 dt and 0.9 dt, inside the
+  /// period). Above 1 a period may overrun (counted as late): for a test PLC
+  /// slower than the loop, never for a patient. (0, 100].
+  double io_periods{0.9};
   std::string patient_id{};    ///< written into the profile; a loaded profile must match
   /// Learned profile file ("" = none). Loaded by the constructor when it exists
   /// (unless fresh_start), saved by save_profile_if_ready() at done and fault.
@@ -94,6 +99,8 @@ struct SessionConfig {
                                  "must be >= 0");
     if (!(late_fraction > 0 && late_fraction <= 1))
       detail::throw_config_error("session.late_fraction", late_fraction, "must lie in (0, 1]");
+    if (!(io_periods > 0 && io_periods <= 100))
+      detail::throw_config_error("session.io_periods", io_periods, "must lie in (0, 100]");
   }
 };
 
@@ -226,8 +233,8 @@ class TherapySession {
   // --- real-time thread ------------------------------------------------------
 
   /// One period. `info` (from FixedRateRunner) sets the transport deadlines
-  /// (read by half a period, write by 0.9 of it after the deadline) and the
-  /// deadline accounting; without it the loop's io_timeout from now applies.
+  /// (SessionConfig::io_periods after the period's deadline) and the deadline
+  /// accounting; without it the loop's io_timeout from now applies.
   [[nodiscard]] SessionStep<Scalar> step(const PeriodInfo* info = nullptr) noexcept {
     SessionStep<Scalar> out;
     if (info) out.late = account_deadline(*info);
@@ -236,8 +243,9 @@ class TherapySession {
     prepare_period();
     if (info) {
       const Deadline d{std::chrono::nanoseconds(info->deadline_ns)};
-      out.loop = loop_.step(d + std::chrono::nanoseconds(dt_ns_ / 2),
-                            d + std::chrono::nanoseconds(dt_ns_ * 9 / 10));
+      const auto write_ns = std::llround(config_.io_periods * double(dt_ns_));
+      out.loop = loop_.step(d + std::chrono::nanoseconds(write_ns / 2),
+                            d + std::chrono::nanoseconds(write_ns));
     } else {
       out.loop = loop_.step();
     }

@@ -19,6 +19,11 @@ struct S7TransportConfig {
   std::uint32_t command_offset{0};   ///< byte offset of the block inside it (even)
   std::uint16_t feedback_db{101};    ///< DB holding the feedback block
   std::uint32_t feedback_offset{0};  ///< byte offset of the block inside it (even)
+  /// read_feedback reads again, until its deadline, while the block does not
+  /// echo the last command written: for a PLC that answers within the period
+  /// but not always before the next read. The last good block is returned
+  /// when the deadline comes first (the loop then sees the lag).
+  bool await_echo{false};
 };
 
 class S7Transport {
@@ -46,7 +51,12 @@ class S7Transport {
                                               Deadline deadline) noexcept {
     codec_status_ = encode(command, command_buf_);
     if (codec_status_ != CodecStatus::kOk) return TransportStatus::kBadBlock;
-    return client_.write_db(cfg_.command_db, cfg_.command_offset, command_buf_, deadline);
+    const auto s = client_.write_db(cfg_.command_db, cfg_.command_offset, command_buf_, deadline);
+    if (s == TransportStatus::kOk) {
+      last_sequence_ = command.sequence;
+      written_ = true;
+    }
+    return s;
   }
 
   /// Reads and decodes the feedback block. kBadBlock (feedback untouched)
@@ -54,23 +64,38 @@ class S7Transport {
   template <typename Scalar>
   [[nodiscard]] TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
                                               Deadline deadline) noexcept {
+    TransportStatus s = read_once(feedback, deadline);
+    while (cfg_.await_echo && s == TransportStatus::kOk && written_ &&
+           feedback.sequence_echo != last_sequence_ && TransportClock::now() < deadline) {
+      BasicFeedbackBlock<Scalar> again;
+      if (read_once(again, deadline) != TransportStatus::kOk) break;  // keep the good block
+      feedback = again;
+    }
+    return s;
+  }
+
+  CodecStatus last_codec_status() const noexcept { return codec_status_; }
+  const S7TransportConfig& config() const noexcept { return cfg_; }
+  /// Raw bytes of the last command written / feedback read.
+  const CommandBuffer& command_bytes() const noexcept { return command_buf_; }
+  const FeedbackBuffer& feedback_bytes() const noexcept { return feedback_buf_; }
+
+ private:
+  template <typename Scalar>
+  TransportStatus read_once(BasicFeedbackBlock<Scalar>& feedback, Deadline deadline) noexcept {
     const auto s = client_.read_db(cfg_.feedback_db, cfg_.feedback_offset, feedback_buf_, deadline);
     if (s != TransportStatus::kOk) return s;
     codec_status_ = decode(feedback_buf_, feedback);
     return codec_status_ == CodecStatus::kOk ? TransportStatus::kOk : TransportStatus::kBadBlock;
   }
 
-  CodecStatus last_codec_status() const noexcept { return codec_status_; }
-  /// Raw bytes of the last command written / feedback read.
-  const CommandBuffer& command_bytes() const noexcept { return command_buf_; }
-  const FeedbackBuffer& feedback_bytes() const noexcept { return feedback_buf_; }
-
- private:
   S7TransportConfig cfg_;
   S7Client client_;
   CommandBuffer command_buf_{};
   FeedbackBuffer feedback_buf_{};
   CodecStatus codec_status_{CodecStatus::kOk};
+  std::int32_t last_sequence_{0};
+  bool written_{false};
 };
 
 static_assert(PlcTransport<S7Transport, double>);
