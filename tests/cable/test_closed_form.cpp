@@ -39,6 +39,8 @@ TEST(ClosedForm, ExactWhenItAnswersAndNeverBetterThanTheOracle) {
     ASSERT_GE((res.tensions_n - lim.min_n).minCoeff(), 0.0) << k;
     ASSERT_GE((lim.max_n - res.tensions_n).minCoeff(), 0.0) << k;
     EXPECT_LE(res.iterations, res.exact() ? 4 : 5) << k;  // ≤ R − 2 fixed; R − 1 on refusal
+    // The reported residual is the one of the tensions returned.
+    EXPECT_NEAR(res.residual_nm, (pd.a * res.tensions_n - pd.tau_nm).norm(), 1e-9) << k;
     const auto o = rlc::test::enumerate_oracle<double, 6>(pd.a, pd.tau_nm, lim.min_n, lim.max_n);
     const bool is_feasible = o.residual_nm < 1e-10;
     feasible += is_feasible;
@@ -93,6 +95,8 @@ TYPED_TEST(ClosedFormTyped, ReferenceAndPinnedRope) {
   const auto at_ref = cf.solve(a, a * *lim.reference_n);
   EXPECT_TRUE(at_ref.exact());
   EXPECT_LE((at_ref.tensions_n - *lim.reference_n).cwiseAbs().maxCoeff(), S(1e-3));
+  const S tol = S(std::is_same_v<S, float> ? 1e-3 : 1e-9);
+  int exact = 0;
   for (const V2& tau : {V2(S(20), S(5)), V2(S(-15), S(8)), V2(S(3), S(-10))}) {
     const auto res = cf.solve(a, tau);
     const auto opt = qp.solve(a, tau);
@@ -100,9 +104,15 @@ TYPED_TEST(ClosedFormTyped, ReferenceAndPinnedRope) {
     EXPECT_EQ(opt.tensions_n[2], S(80));
     ASSERT_TRUE(opt.exact());
     if (res.exact()) {
-      EXPECT_LE(res.residual_nm, S(std::is_same_v<S, float> ? 1e-3 : 1e-9));
+      ++exact;
+      EXPECT_LE(res.residual_nm, tol);
+      // Never closer to T_ref than the QP optimum (the QP minimises exactly that).
+      const S d_cf = (res.tensions_n - *lim.reference_n).squaredNorm();
+      const S d_qp = (opt.tensions_n - *lim.reference_n).squaredNorm();
+      EXPECT_GE(d_cf, d_qp * (S(1) - tol) - tol);
     }
   }
+  EXPECT_GE(exact, 1) << "the closed form answered none of the three torques";
 }
 
 TYPED_TEST(ClosedFormTyped, InvalidInputAndNoAllocation) {
