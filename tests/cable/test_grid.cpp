@@ -245,6 +245,11 @@ TEST(BoundedGrid, NearlyRankOneGeometries) {
   report(st);
   EXPECT_EQ(failures, 0);
   EXPECT_EQ(st.iteration_limit, 0);
+  // The grid really has both kinds here too (a thin polygon could make every
+  // "inside" point borderline and the test vacuous).
+  EXPECT_GT(st.feasible, st.cases / 10);
+  EXPECT_GT(st.infeasible, st.cases / 10);
+  EXPECT_GT(st.oracle_checked, 0);
 }
 
 }  // namespace
