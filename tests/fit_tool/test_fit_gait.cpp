@@ -176,8 +176,28 @@ TEST(FitGait, NoisyTimeSeriesRecoversThePaperGaitWithinItsStatistics) {
     EXPECT_NEAR(q[0], rlc::deg_to_rad(hip_fit.series.value(x)), 1e-10);
     EXPECT_NEAR(q[1], rlc::deg_to_rad(knee_fit.series.value(x)), 1e-10);
   }
-  // The report names the knee's known hyperextension (−0.03° near φ 0.93).
-  EXPECT_NE(r.out.find("knee reaches -0.0"), std::string::npos) << r.out;
+  // The report names the knee's hyperextension at the fitted series' minimum,
+  // found here by dense sampling of the least-squares fit.
+  double knee_min = 1e9, knee_min_phase = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const double phase = k / 100000.0;
+    const double v = knee_fit.series.value(2 * rlc::kPi<double> * phase);
+    if (v < knee_min) {
+      knee_min = v;
+      knee_min_phase = phase;
+    }
+  }
+  ASSERT_LT(knee_min, 0.0) << "the paper's gait slightly hyperextends the knee";
+  const std::string needle = "range of motion (hip -30..120 deg, knee 0..120 deg): knee reaches ";
+  const auto at = r.out.find(needle);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double reported = 0, reported_phase = 0;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at + needle.size(), "%lf deg at phase %lf", &reported,
+                        &reported_phase),
+            2)
+      << r.out;
+  EXPECT_NEAR(reported, knee_min, 1e-3 * std::abs(knee_min) + 1e-6);  // %.4g
+  EXPECT_NEAR(reported_phase, knee_min_phase, 2e-3);
   EXPECT_NE(r.out.find("wrote "), std::string::npos);
 }
 
