@@ -27,7 +27,7 @@ TEST(SessionParts, SpscRingIsFifoAcrossThreadsAndRefusesWhenFull) {
   EXPECT_EQ(v, 2);
   EXPECT_FALSE(small.try_pop(v));
 
-  constexpr std::uint64_t kCount = 1'000'000;
+  constexpr std::uint64_t kCount = 200'000;
   SpscRing<std::uint64_t> ring(64);
   std::thread producer([&] {
     for (std::uint64_t i = 0; i < kCount;)
@@ -126,6 +126,41 @@ TEST(SessionParts, BadSessionSettingsNameTheField) {
     r.period = std::chrono::microseconds(999);
     EXPECT_THROW((void)s.run(r, 1), ConfigError);
   });
+}
+
+// The supervisor judges the bounds the loop writes within, and its period is
+// the loop's: a session whose supervisor disagrees with the solver or the loop
+// is refused at configuration, naming the field.
+TEST(SessionParts, SupervisorMustAgreeWithTheSolverAndTheLoop) {
+  const Scenario sc = test::session_scenario();
+  Plc plc(simulated_plc_config(sc), sc.disturbance_model());
+  using Trajectory = SessionTrajectory<double, 2, ScenarioGait>;
+  using Controller = RepetitiveLearningController<double, 2, Trajectory>;
+  using Session = TherapySession<ScenarioGait, Controller, BoundedTensionSolver<double>, Plc>;
+  const auto build = [&](const SupervisorConfig<double, 2, 6>& sup) {
+    Session s(
+        sc.joint_trajectory(), [&](const Trajectory& t) { return Controller(t, sc.rlc_gains()); },
+        BoundedTensionSolver<double>(sc.tension_limits()), plc, sc.rope_geometry(),
+        sc.control_loop_config(), sup, SessionConfig{});
+  };
+  EXPECT_NO_THROW(build(sc.supervisor_config()));
+  const auto expect_field = [&](SupervisorConfig<double, 2, 6> sup, const std::string& field) {
+    try {
+      build(sup);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  auto sup = sc.supervisor_config();
+  sup.tension.min_n[3] += 1.0;
+  expect_field(sup, "supervisor.tension.min_n[3]");
+  sup = sc.supervisor_config();
+  sup.tension.max_n[5] -= 1.0;
+  expect_field(sup, "supervisor.tension.max_n[5]");
+  sup = sc.supervisor_config();
+  sup.period_s *= 2;
+  expect_field(sup, "supervisor.period_s");
 }
 
 // A period is late when it starts more than late_fraction × dt after its

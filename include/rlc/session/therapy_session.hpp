@@ -81,7 +81,7 @@ struct SessionConfig {
   /// period). Above 1 a period may overrun (counted as late): for a test PLC
   /// slower than the loop, never for a patient. (0, 100].
   double io_periods{0.9};
-  std::string patient_id{};    ///< written into the profile; a loaded profile must match
+  std::string patient_id{};  ///< written into the profile; a loaded profile must match
   /// Learned profile file ("" = none). Loaded by the constructor when it exists
   /// (unless fresh_start), saved by save_profile_if_ready() at done and fault.
   std::string profile_path{};
@@ -205,7 +205,7 @@ class TherapySession {
         controller_(make(Trajectory(gait, &rest_, &transition_))),
         solver_(solver),
         loop_(controller_, solver_, transport, geometry, loop_config,
-              checked_supervisor(controller_.trajectory(), supervisor_config, loop_config)),
+              checked_supervisor(controller_.trajectory(), supervisor_config, loop_config, solver)),
         mailbox_(config.mailbox_capacity, "session.mailbox_capacity"),
         guidance_target_(Scalar(config.guidance)),
         dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)) {
@@ -368,14 +368,29 @@ class TherapySession {
     return c;
   }
 
-  // The supervisor must judge the loop's period and write the loop's preload.
+  // The supervisor must judge the loop's period and the bounds the loop writes
+  // within (its preload is the safe output): one value each, checked here.
   static Supervisor checked_supervisor(
       const Trajectory& reference, const SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>& sc,
-      const ControlLoopConfig<Scalar>& lc) {
+      const ControlLoopConfig<Scalar>& lc, const Solver& solver) {
     if (!(std::abs(sc.period_s - lc.dt_s) <= Scalar(1e-9) * lc.dt_s))
       detail::throw_config_error(
           "supervisor.period_s", sc.period_s,
           "must equal the loop's dt_s (" + std::to_string(double(lc.dt_s)) + ")");
+    TensionLimits<Scalar, kRopesPerLeg> loop_limits = lc.tension_limits;
+    if constexpr (requires { solver.limits(); }) loop_limits = solver.limits();
+    for (int i = 0; i < kRopesPerLeg; ++i) {
+      if (sc.tension.min_n[i] != loop_limits.min_n[i])
+        detail::throw_config_error(detail::indexed("supervisor.tension.min_n", i),
+                                   sc.tension.min_n[i],
+                                   "must equal the tension solver's T_min (" +
+                                       std::to_string(double(loop_limits.min_n[i])) + " N)");
+      if (sc.tension.max_n[i] != loop_limits.max_n[i])
+        detail::throw_config_error(detail::indexed("supervisor.tension.max_n", i),
+                                   sc.tension.max_n[i],
+                                   "must equal the tension solver's T_max (" +
+                                       std::to_string(double(loop_limits.max_n[i])) + " N)");
+    }
     return Supervisor(reference, sc);
   }
 
