@@ -22,6 +22,28 @@
 //     τ is outside the achievable torque polygon (infeasible).
 // All multipliers stay ≥ 0 (dual feasible) throughout.
 //
+// Pre-check (once, before the first step; a τ that the S = ∅ solution
+// already meets within bounds is feasible and needs none): τ clearly outside
+// the achievable torque polygon goes straight to the minimum-residual
+// fallback below, with 0 iterations. The polygon is the zonotope P = A′T_m + Σ_i [−h_i, h_i] a_i
+// (torque_polygon.hpp), so for every direction n, τ ∈ P implies
+// |nᵀr_m| ≤ Σ_i h_i|a_iᵀn| (r_m = τ − A′T_m), and the excess
+// e(n) = |nᵀr_m| − Σ_i h_i|a_iᵀn| bounds the distance of τ from P below by
+// e(n)/‖n‖₂. The check takes n = a_k⊥ for every rope k (these include all
+// edge normals, so for full-rank A′ some e(a_k⊥) > 0 iff τ ∉ P) and takes the
+// shortcut when e(a_k⊥) > 4·tol·‖a_k‖₁, tol = solve_tolerance()'s torque
+// tolerance 8R·eps·s, s = ‖τ‖₁ + Σ_i ‖a_i‖₁T_max,i. Round-off: the terms of
+// e(a_k⊥) (with those of r_m) sum in magnitude to at most ‖a_k‖₁·s (as
+// T_m + h = T_max), each carries at most R+4 roundings, so the computed e is
+// within (2R+8)·eps·‖a_k‖₁·s ≤ tol·‖a_k‖₁ of the exact one. A shortcut τ is
+// therefore farther than 3·tol from P (‖a_k‖₂ ≤ ‖a_k‖₁): no in-bound T
+// reaches it within tol, so the active-set method could only have ended at
+// this same fallback (status kInfeasible; or, through round-off, at an
+// in-bound T no closer to τ), and the result is unchanged except that
+// `iterations` reads 0. Anything nearer P (inside, on an edge, or up to a few
+// tol outside, the borderline cases) takes the exact path below. Cost:
+// R(R−1)/2 cross products, no square root or division.
+//
 // Iteration bound. Each full step strictly increases ½‖δ‖² (the primal moves
 // with t > 0 and zᵀn_p = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p > 0), partial steps never
 // decrease it, and after a full step δ is the unique minimiser with S as
@@ -29,9 +51,10 @@
 // step. Hence full steps ≤ W(R) = Σ_{k=1}^{R−2} C(R,k)·2^k (sets of k ropes,
 // each at one of two bounds; W(6) = 472), and since every partial step removes
 // one rope that a full step added, partial steps ≤ full steps. Total
-// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes). The bound holds
-// in exact arithmetic; kIterationLimit remains only as a defensive status
-// should round-off ever break the strict increase.
+// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes); the pre-check
+// only ever skips iterations. The bound holds in exact arithmetic;
+// kIterationLimit remains only as a defensive status should round-off ever
+// break the strict increase.
 //
 // Degenerate A′ (the non-pinned columns of rank < 2 to 64·R·eps): the
 // achievable torques form a segment; the exact bounded minimum-residual T is
@@ -156,7 +179,8 @@ class BoundedTensionSolver {
   /// rank(A′) < 2, the same fallback on the segment (exact() tells whether τ
   /// was reached). kInvalidInput: NaN/Inf → every tension at T_min. The
   /// returned tensions always satisfy T_min ≤ T ≤ T_max; `iterations` counts
-  /// active-set steps (≤ kIterationBound).
+  /// active-set steps (≤ kIterationBound; 0 when the pre-check of the header
+  /// finds τ clearly outside the torque polygon).
   [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
     if (!a.allFinite() || !tau_nm.allFinite()) return detail::invalid_input_result(limits_);
     Result res;
@@ -209,6 +233,11 @@ class BoundedTensionSolver {
         if (p < 0) {
           converged = true;
           break;
+        }
+        // Pre-check (header), once: only when the unconstrained solution leaves the bounds.
+        if (it == 0 && clearly_outside(a, tau_nm - a * mid_, tol)) {
+          min_residual(a, tau_nm, tau_nm - a * mid_, tol, TensionStatus::kInfeasible, 0, res);
+          return res;
         }
         t = 0;
       }
@@ -275,24 +304,50 @@ class BoundedTensionSolver {
       }
     }
     // Infeasible (or, defensively, out of iterations): exact closest point of the polygon.
-    VectorR fallback;
-    const VectorR rho_mid = ref_ - mid_;
-    detail::zonotope_min_residual<Scalar, Ropes>(a, half_, tau_nm - a * mid_, fallback, &rho_mid);
-    finish(a, tau_nm, mid_ - ref_ + fallback,
-           infeasible || converged ? TensionStatus::kInfeasible : TensionStatus::kIterationLimit,
-           it, res);
+    min_residual(
+        a, tau_nm, tau_nm - a * mid_, tol,
+        infeasible || converged ? TensionStatus::kInfeasible : TensionStatus::kIterationLimit, it,
+        res);
     if (converged && gi.residual_nm < res.residual_nm) {
       res = gi;  // round-off beyond tol in both: keep the better, flagged not exact
-      res.status = TensionStatus::kInfeasible;
-    }
-    if (res.residual_nm <= tol) {
-      res.status = TensionStatus::kAtBound;  // on the edge: the exact bounded optimum
-      res.torque_exact = true;
+      res.status = TensionStatus::kInfeasible;  // (its residual is above tol)
     }
     return res;
   }
 
  private:
+  /// The pre-check of the header: some edge normal n = a_k⊥ with
+  /// |nᵀr_mid| − Σ_i h_i|a_iᵀn| > 4·tol·‖a_k‖₁ (τ farther than 3·tol from the polygon).
+  bool clearly_outside(const Matrix& a, const Vector2& r_mid, Scalar tol) const noexcept {
+    Scalar support[Ropes] = {};  // Σ_i h_i |a_i × a_k| = h_P(a_k⊥) − (a_k⊥)ᵀA′T_m
+    for (int i = 0; i < Ropes; ++i)
+      for (int k = i + 1; k < Ropes; ++k) {
+        const Scalar c = std::abs(a(0, i) * a(1, k) - a(1, i) * a(0, k));
+        support[k] += half_[i] * c;
+        support[i] += half_[k] * c;
+      }
+    for (int k = 0; k < Ropes; ++k) {
+      const Scalar excess = std::abs(a(0, k) * r_mid[1] - a(1, k) * r_mid[0]) - support[k];
+      if (excess > Scalar(4) * tol * (std::abs(a(0, k)) + std::abs(a(1, k)))) return true;
+    }
+    return false;
+  }
+
+  /// Minimum-residual fallback: the exact closest point of the polygon to τ
+  /// (zonotope_min_residual), in-bound tensions closest to T_ref among those;
+  /// kAtBound and exact when that residual is round-off (τ on the polygon's edge).
+  void min_residual(const Matrix& a, const Vector2& tau_nm, const Vector2& r_mid, Scalar tol,
+                    TensionStatus status, int iterations, Result& res) const noexcept {
+    VectorR fallback;
+    const VectorR rho_mid = ref_ - mid_;
+    detail::zonotope_min_residual<Scalar, Ropes>(a, half_, r_mid, fallback, &rho_mid);
+    finish(a, tau_nm, mid_ - ref_ + fallback, status, iterations, res);
+    if (res.residual_nm <= tol) {
+      res.status = TensionStatus::kAtBound;  // on the edge: the exact bounded optimum
+      res.torque_exact = true;
+    }
+  }
+
   /// Rank-1 A′ ≈ w qᵀ over the free ropes: q·δ = c with c the least-squares
   /// coordinate clamped to the reachable range, δ closest to 0 (T closest to T_ref).
   void degenerate(const Matrix& a, const Vector2& r, const bool* is_free,
