@@ -11,8 +11,9 @@
 // torque equations they must be linearly independent: the free columns A′_F
 // keep rank 2, so |S| ≤ R − 2). For a given S the free tensions are
 // δ_F = A′_Fᵀλ with (A′_F A′_Fᵀ)λ = r − A′_S δ_S, solved through an LQ
-// factorisation of A′_F (never the normal equations: accurate to
-// eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
+// factorisation of A′_F, row-pivoted Gram–Schmidt kept unnormalised so that
+// a step takes no square root (MaskedGs; never the normal equations: accurate
+// to eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
 // solution about T_ref (S = ∅), then repeatedly picks the most violated free
 // rope p (ties: the smaller index) and raises its bound multiplier t ≥ 0:
 //   • full step: p reaches its bound and joins S;
@@ -133,6 +134,55 @@ struct MaskedLq {
   }
 };
 
+/// MaskedLq without its square roots, for the bounded solver's steps: the same
+/// row-pivoted Gram–Schmidt of the selected columns, unnormalised:
+/// P·A′_F = [1 0; μ 1]·[u1ᵀ; u2ᵀ] with u1 ⟂ u2, n_k = ‖u_k‖², d_k = 1/n_k. In
+/// MaskedLq's terms n1 = l11², n2 = l22², μ = l21/l11 and q_k = u_k/√n_k, so
+/// whiten(v) = D^{-1/2}·lower(v) and q_row(i) = D^{-1/2}·row(i) (D = diag(n1, n2)):
+/// every product of two of them is one with D⁻¹ in between, no square root.
+template <typename Scalar, int Ropes>
+struct MaskedGs {
+  bool swapped{false};
+  bool full_rank{false};
+  Scalar mu{0}, n1{0}, n2{0}, d1{0}, d2{0};
+  Eigen::Matrix<Scalar, Ropes, 1> u1, u2;
+
+  MaskedGs(const Eigen::Matrix<Scalar, 2, Ropes>& a, const bool* free, Scalar rank_tol) noexcept {
+    for (int i = 0; i < Ropes; ++i) {
+      u1[i] = free[i] ? a(0, i) : Scalar(0);
+      u2[i] = free[i] ? a(1, i) : Scalar(0);
+    }
+    Scalar s1 = u1.squaredNorm(), s2 = u2.squaredNorm();
+    if (s2 > s1) {
+      swapped = true;
+      u1.swap(u2);
+      std::swap(s1, s2);
+    }
+    n1 = s1;
+    if (!(n1 > Scalar(0))) return;
+    d1 = Scalar(1) / n1;
+    mu = u1.dot(u2) * d1;
+    u2 -= mu * u1;
+    const Scalar again = u1.dot(u2) * d1;  // re-orthogonalise once (twice is enough)
+    u2 -= again * u1;
+    mu += again;
+    n2 = u2.squaredNorm();
+    full_rank = n2 > rank_tol * rank_tol * n1;  // l22 > rank_tol·l11
+    if (full_rank) d2 = Scalar(1) / n2;
+  }
+
+  /// [1 0; −μ 1]·P·v.
+  Eigen::Matrix<Scalar, 2, 1> lower(Scalar v0, Scalar v1) const noexcept {
+    const Scalar a = swapped ? v1 : v0, b = swapped ? v0 : v1;
+    return {a, b - mu * a};
+  }
+  /// D⁻¹·z.
+  Eigen::Matrix<Scalar, 2, 1> weigh(const Eigen::Matrix<Scalar, 2, 1>& z) const noexcept {
+    return {z[0] * d1, z[1] * d2};
+  }
+  Eigen::Matrix<Scalar, 2, 1> row(int i) const noexcept { return {u1[i], u2[i]}; }
+};
+
 }  // namespace detail
 
 template <typename Scalar, int Ropes = 6>
@@ -191,9 +241,9 @@ class BoundedTensionSolver {
 
     bool is_free[Ropes];
     for (int i = 0; i < Ropes; ++i) is_free[i] = !pinned_[i];
-    detail::MaskedLq<Scalar, Ropes> lq(a, is_free, options_.rank_tolerance);
+    detail::MaskedGs<Scalar, Ropes> gs(a, is_free, options_.rank_tolerance);
     VectorR delta = VectorR::Zero();
-    if (!lq.full_rank) {
+    if (!gs.full_rank) {
       degenerate(a, r, is_free, delta);
       finish(a, tau_nm, delta, TensionStatus::kDegenerate, 0, res);
       res.torque_exact = res.residual_nm <= tol;
@@ -210,15 +260,16 @@ class BoundedTensionSolver {
     bool infeasible = false;
     bool converged = false;
     while (it <= kIterationBound) {
-      const Vector2 y =
-          p >= 0 ? lq.whiten(rho[0] + Scalar(sp) * t * a(0, p), rho[1] + Scalar(sp) * t * a(1, p))
-                 : lq.whiten(rho[0], rho[1]);
+      // w = D⁻¹·lower(ρ + s_p·t·a_p): the free ropes' δ_i = row(i)ᵀw (= q_row(i)ᵀwhiten(·)).
+      const Vector2 w = gs.weigh(
+          p >= 0 ? gs.lower(rho[0] + Scalar(sp) * t * a(0, p), rho[1] + Scalar(sp) * t * a(1, p))
+                 : gs.lower(rho[0], rho[1]));
       if (p < 0) {
         // Most violated free rope (strict >: ties go to the smaller index).
         Scalar worst = tol_n;
         for (int i = 0; i < Ropes; ++i) {
           if (!is_free[i]) continue;
-          const Scalar d = lq.q_row(i).dot(y);
+          const Scalar d = gs.row(i).dot(w);
           delta[i] = d;
           if (d - hi_[i] > worst) {
             worst = d - hi_[i];
@@ -242,16 +293,17 @@ class BoundedTensionSolver {
         t = 0;
       }
       ++it;
-      const Vector2 cp = lq.q_row(p);
+      const Vector2 gp = gs.weigh(gs.row(p));
       // Partial step: the first multiplier in S to reach zero (ties: smaller index).
       Scalar t1 = std::numeric_limits<Scalar>::infinity();
       int drop = -1;
       for (int i = 0; i < Ropes; ++i) {
         if (side[i] == 0) continue;
-        const Vector2 ci = lq.whiten(a(0, i), a(1, i));
-        const Scalar rate = Scalar(side[i] * sp) * ci.dot(cp);  // du_i/dt
+        const Vector2 zi = gs.lower(a(0, i), a(1, i));
+        const Scalar rate = Scalar(side[i] * sp) * zi.dot(gp);  // du_i/dt
         if (!(rate < Scalar(0))) continue;
-        const Scalar u = side[i] > 0 ? ci.dot(y) - hi_[i] : lo_[i] - ci.dot(y);
+        const Scalar di = zi.dot(w);
+        const Scalar u = side[i] > 0 ? di - hi_[i] : lo_[i] - di;
         const Scalar ti = std::max(u, Scalar(0)) / -rate;
         if (ti < t1) {
           t1 = ti;
@@ -260,13 +312,14 @@ class BoundedTensionSolver {
       }
       // Full step: p reaches its bound, unless it depends on S (then κ = 0).
       is_free[p] = false;
-      const detail::MaskedLq<Scalar, Ropes> lq_without(a, is_free, options_.rank_tolerance);
+      const detail::MaskedGs<Scalar, Ropes> gs_without(a, is_free, options_.rank_tolerance);
       is_free[p] = true;
       Scalar t2 = std::numeric_limits<Scalar>::infinity();
-      if (lq_without.full_rank) {
-        const Scalar ratio = (lq_without.l11 * lq_without.l22) / (lq.l11 * lq.l22);
-        const Scalar kappa = ratio * ratio;  // 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p
-        const Scalar dp = cp.dot(y) - Scalar(sp) * t;
+      if (gs_without.full_rank) {
+        // κ = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p as det(A′_{F∖p}A′_{F∖p}ᵀ)/det(A′_F A′_Fᵀ): no
+        // cancellation when p nearly depends on S.
+        const Scalar kappa = (gs_without.n1 * gs.d1) * (gs_without.n2 * gs.d2);
+        const Scalar dp = gs.row(p).dot(w) - Scalar(sp) * t;
         const Scalar violation = sp > 0 ? dp - hi_[p] : lo_[p] - dp;
         t2 = std::max(violation, Scalar(0)) / kappa;
       }
@@ -280,14 +333,14 @@ class BoundedTensionSolver {
         is_free[p] = false;
         delta[p] = bound;
         rho -= a.col(p) * bound;
-        lq = lq_without;
+        gs = gs_without;
         p = -1;
       } else {
         t += t1;
         side[drop] = 0;
         is_free[drop] = true;
         rho += a.col(drop) * delta[drop];
-        lq = detail::MaskedLq<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
+        gs = detail::MaskedGs<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
       }
     }
     Result gi;
