@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -286,6 +287,42 @@ TEST(Bounded, PerRopeReferenceAndPinnedRopeMatchTheOracle) {
   }
   EXPECT_GT(exact, 50);
   EXPECT_GT(infeasible, 15);
+}
+
+// The pre-check of the header: τ clearly outside the torque polygon goes
+// straight to the minimum-residual fallback (no active-set step, the exact
+// distance); τ on the polygon's boundary, within round-off outside it or just
+// inside stays exact. Vertex v of the polygon in direction n: T_i at its upper
+// bound where a_iᵀn > 0, else at its lower; then dist(v + d·n, polygon) = d.
+TEST(Bounded, ClearlyInfeasibleSkipsTheActiveSetSteps) {
+  const auto g = rlc::RopeGeometry<double>::default_for(0.429, 0.431, 0.93);
+  rlc::TensionLimits<double> pinned = rlc::TensionLimits<double>::common();
+  pinned.min_n[3] = pinned.max_n[3] = 120;
+  for (const auto& lim : {rlc::TensionLimits<double>::common(), pinned}) {
+    const BoundedTensionSolver<double> solver(lim);
+    for (const double hip : {-0.3, 0.0, 0.2}) {
+      const auto a = rlc::structure_matrix(g, Eigen::Vector2d(hip, 0.4 - hip));
+      for (int k = 0; k < 36; ++k) {
+        const Eigen::Vector2d n(std::cos(0.1745 * k + 0.01), std::sin(0.1745 * k + 0.01));
+        Eigen::Matrix<double, 6, 1> corner;
+        for (int i = 0; i < 6; ++i) corner[i] = a.col(i).dot(n) > 0 ? lim.max_n[i] : lim.min_n[i];
+        const Eigen::Vector2d vertex = a * corner;
+        for (const double d : {1e-6, 1e-3, 1.0, 30.0}) {
+          const auto res = solver.solve(a, vertex + d * n);
+          EXPECT_EQ(res.status, TensionStatus::kInfeasible) << k << " " << d;
+          EXPECT_EQ(res.iterations, 0) << k << " " << d;
+          EXPECT_NEAR(res.residual_nm, d, 1e-9) << k << " " << d;
+        }
+        const Eigen::Vector2d inward = (a * lim.mid_n() - vertex).normalized();  // to the centre
+        for (const Eigen::Vector2d& tau : {vertex, Eigen::Vector2d(vertex + 1e-13 * n),
+                                           Eigen::Vector2d(vertex + 1e-9 * inward)}) {
+          const auto res = solver.solve(a, tau);
+          EXPECT_TRUE(res.exact()) << k;
+          EXPECT_LE(res.residual_nm, 1e-9) << k;
+        }
+      }
+    }
+  }
 }
 
 // Nearly rank-1 A′ with τ reachable: exact (no preload fallback in the loop).
