@@ -26,11 +26,11 @@
 // Pre-check (once, before the first step; a τ that the S = ∅ solution
 // already meets within bounds is feasible and needs none): τ clearly outside
 // the achievable torque polygon goes straight to the minimum-residual
-// fallback below, with 0 iterations. The polygon is the zonotope P = A′T_m + Σ_i [−h_i, h_i] a_i
-// (torque_polygon.hpp), so for every direction n, τ ∈ P implies
-// |nᵀr_m| ≤ Σ_i h_i|a_iᵀn| (r_m = τ − A′T_m), and the excess
-// e(n) = |nᵀr_m| − Σ_i h_i|a_iᵀn| bounds the distance of τ from P below by
-// e(n)/‖n‖₂. The check takes n = a_k⊥ for every rope k (these include all
+// fallback below, with 0 iterations. The polygon is the zonotope
+// P = A′T_m + Σ_i [−h_i, h_i] a_i (torque_polygon.hpp), so for every
+// direction n, τ ∈ P implies |nᵀr_m| ≤ Σ_i h_i|a_iᵀn| (r_m = τ − A′T_m), and
+// the excess e(n) = |nᵀr_m| − Σ_i h_i|a_iᵀn| bounds the distance of τ from P
+// below by e(n)/‖n‖₂. The check takes n = a_k⊥ for every rope k (these include all
 // edge normals, so for full-rank A′ some e(a_k⊥) > 0 iff τ ∉ P) and takes the
 // shortcut when e(a_k⊥) > 4·tol·‖a_k‖₁, tol = solve_tolerance()'s torque
 // tolerance 8R·eps·s, s = ‖τ‖₁ + Σ_i ‖a_i‖₁T_max,i. Round-off: the terms of
