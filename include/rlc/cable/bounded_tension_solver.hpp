@@ -11,8 +11,9 @@
 // torque equations they must be linearly independent: the free columns A′_F
 // keep rank 2, so |S| ≤ R − 2). For a given S the free tensions are
 // δ_F = A′_Fᵀλ with (A′_F A′_Fᵀ)λ = r − A′_S δ_S, solved through an LQ
-// factorisation of A′_F (never the normal equations: accurate to
-// eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
+// factorisation of A′_F, row-pivoted Gram–Schmidt kept unnormalised so that
+// a step takes no square root (MaskedGs; never the normal equations: accurate
+// to eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
 // solution about T_ref (S = ∅), then repeatedly picks the most violated free
 // rope p (ties: the smaller index) and raises its bound multiplier t ≥ 0:
 //   • full step: p reaches its bound and joins S;
@@ -22,6 +23,28 @@
 //     τ is outside the achievable torque polygon (infeasible).
 // All multipliers stay ≥ 0 (dual feasible) throughout.
 //
+// Pre-check (once, before the first step; a τ that the S = ∅ solution
+// already meets within bounds is feasible and needs none): τ clearly outside
+// the achievable torque polygon goes straight to the minimum-residual
+// fallback below, with 0 iterations. The polygon is the zonotope
+// P = A′T_m + Σ_i [−h_i, h_i] a_i (torque_polygon.hpp), so for every
+// direction n, τ ∈ P implies |nᵀr_m| ≤ Σ_i h_i|a_iᵀn| (r_m = τ − A′T_m), and
+// the excess e(n) = |nᵀr_m| − Σ_i h_i|a_iᵀn| bounds the distance of τ from P
+// below by e(n)/‖n‖₂. The check takes n = a_k⊥ for every rope k (these include all
+// edge normals, so for full-rank A′ some e(a_k⊥) > 0 iff τ ∉ P) and takes the
+// shortcut when e(a_k⊥) > 4·tol·‖a_k‖₁, tol = solve_tolerance()'s torque
+// tolerance 8R·eps·s, s = ‖τ‖₁ + Σ_i ‖a_i‖₁T_max,i. Round-off: the terms of
+// e(a_k⊥) (with those of r_m) sum in magnitude to at most ‖a_k‖₁·s (as
+// T_m + h = T_max), each carries at most R+4 roundings, so the computed e is
+// within (2R+8)·eps·‖a_k‖₁·s ≤ tol·‖a_k‖₁ of the exact one. A shortcut τ is
+// therefore farther than 3·tol from P (‖a_k‖₂ ≤ ‖a_k‖₁): no in-bound T
+// reaches it within tol, so the active-set method could only have ended at
+// this same fallback (status kInfeasible; or, through round-off, at an
+// in-bound T no closer to τ), and the result is unchanged except that
+// `iterations` reads 0. Anything nearer P (inside, on an edge, or up to a few
+// tol outside, the borderline cases) takes the exact path below. Cost:
+// R(R−1)/2 cross products, no square root or division.
+//
 // Iteration bound. Each full step strictly increases ½‖δ‖² (the primal moves
 // with t > 0 and zᵀn_p = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p > 0), partial steps never
 // decrease it, and after a full step δ is the unique minimiser with S as
@@ -29,9 +52,10 @@
 // step. Hence full steps ≤ W(R) = Σ_{k=1}^{R−2} C(R,k)·2^k (sets of k ropes,
 // each at one of two bounds; W(6) = 472), and since every partial step removes
 // one rope that a full step added, partial steps ≤ full steps. Total
-// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes). The bound holds
-// in exact arithmetic; kIterationLimit remains only as a defensive status
-// should round-off ever break the strict increase.
+// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes); the pre-check
+// only ever skips iterations. The bound holds in exact arithmetic;
+// kIterationLimit remains only as a defensive status should round-off ever
+// break the strict increase.
 //
 // Degenerate A′ (the non-pinned columns of rank < 2 to 64·R·eps): the
 // achievable torques form a segment; the exact bounded minimum-residual T is
@@ -110,6 +134,55 @@ struct MaskedLq {
   }
 };
 
+/// MaskedLq without its square roots, for the bounded solver's steps: the same
+/// row-pivoted Gram–Schmidt of the selected columns, unnormalised:
+/// P·A′_F = [1 0; μ 1]·[u1ᵀ; u2ᵀ] with u1 ⟂ u2, n_k = ‖u_k‖², d_k = 1/n_k. In
+/// MaskedLq's terms n1 = l11², n2 = l22², μ = l21/l11 and q_k = u_k/√n_k, so
+/// whiten(v) = D^{-1/2}·lower(v) and q_row(i) = D^{-1/2}·row(i) (D = diag(n1, n2)):
+/// every product of two of them is one with D⁻¹ in between, no square root.
+template <typename Scalar, int Ropes>
+struct MaskedGs {
+  bool swapped{false};
+  bool full_rank{false};
+  Scalar mu{0}, n1{0}, n2{0}, d1{0}, d2{0};
+  Eigen::Matrix<Scalar, Ropes, 1> u1, u2;
+
+  MaskedGs(const Eigen::Matrix<Scalar, 2, Ropes>& a, const bool* free, Scalar rank_tol) noexcept {
+    for (int i = 0; i < Ropes; ++i) {
+      u1[i] = free[i] ? a(0, i) : Scalar(0);
+      u2[i] = free[i] ? a(1, i) : Scalar(0);
+    }
+    Scalar s1 = u1.squaredNorm(), s2 = u2.squaredNorm();
+    if (s2 > s1) {
+      swapped = true;
+      u1.swap(u2);
+      std::swap(s1, s2);
+    }
+    n1 = s1;
+    if (!(n1 > Scalar(0))) return;
+    d1 = Scalar(1) / n1;
+    mu = u1.dot(u2) * d1;
+    u2 -= mu * u1;
+    const Scalar again = u1.dot(u2) * d1;  // re-orthogonalise once (twice is enough)
+    u2 -= again * u1;
+    mu += again;
+    n2 = u2.squaredNorm();
+    full_rank = n2 > rank_tol * rank_tol * n1;  // l22 > rank_tol·l11
+    if (full_rank) d2 = Scalar(1) / n2;
+  }
+
+  /// [1 0; −μ 1]·P·v.
+  Eigen::Matrix<Scalar, 2, 1> lower(Scalar v0, Scalar v1) const noexcept {
+    const Scalar a = swapped ? v1 : v0, b = swapped ? v0 : v1;
+    return {a, b - mu * a};
+  }
+  /// D⁻¹·z.
+  Eigen::Matrix<Scalar, 2, 1> weigh(const Eigen::Matrix<Scalar, 2, 1>& z) const noexcept {
+    return {z[0] * d1, z[1] * d2};
+  }
+  Eigen::Matrix<Scalar, 2, 1> row(int i) const noexcept { return {u1[i], u2[i]}; }
+};
+
 }  // namespace detail
 
 template <typename Scalar, int Ropes = 6>
@@ -156,7 +229,8 @@ class BoundedTensionSolver {
   /// rank(A′) < 2, the same fallback on the segment (exact() tells whether τ
   /// was reached). kInvalidInput: NaN/Inf → every tension at T_min. The
   /// returned tensions always satisfy T_min ≤ T ≤ T_max; `iterations` counts
-  /// active-set steps (≤ kIterationBound).
+  /// active-set steps (≤ kIterationBound; 0 when the pre-check of the header
+  /// finds τ clearly outside the torque polygon).
   [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
     if (!a.allFinite() || !tau_nm.allFinite()) return detail::invalid_input_result(limits_);
     Result res;
@@ -167,9 +241,9 @@ class BoundedTensionSolver {
 
     bool is_free[Ropes];
     for (int i = 0; i < Ropes; ++i) is_free[i] = !pinned_[i];
-    detail::MaskedLq<Scalar, Ropes> lq(a, is_free, options_.rank_tolerance);
+    detail::MaskedGs<Scalar, Ropes> gs(a, is_free, options_.rank_tolerance);
     VectorR delta = VectorR::Zero();
-    if (!lq.full_rank) {
+    if (!gs.full_rank) {
       degenerate(a, r, is_free, delta);
       finish(a, tau_nm, delta, TensionStatus::kDegenerate, 0, res);
       res.torque_exact = res.residual_nm <= tol;
@@ -186,15 +260,16 @@ class BoundedTensionSolver {
     bool infeasible = false;
     bool converged = false;
     while (it <= kIterationBound) {
-      const Vector2 y =
-          p >= 0 ? lq.whiten(rho[0] + Scalar(sp) * t * a(0, p), rho[1] + Scalar(sp) * t * a(1, p))
-                 : lq.whiten(rho[0], rho[1]);
+      // w = D⁻¹·lower(ρ + s_p·t·a_p): the free ropes' δ_i = row(i)ᵀw (= q_row(i)ᵀwhiten(·)).
+      const Vector2 w = gs.weigh(
+          p >= 0 ? gs.lower(rho[0] + Scalar(sp) * t * a(0, p), rho[1] + Scalar(sp) * t * a(1, p))
+                 : gs.lower(rho[0], rho[1]));
       if (p < 0) {
         // Most violated free rope (strict >: ties go to the smaller index).
         Scalar worst = tol_n;
         for (int i = 0; i < Ropes; ++i) {
           if (!is_free[i]) continue;
-          const Scalar d = lq.q_row(i).dot(y);
+          const Scalar d = gs.row(i).dot(w);
           delta[i] = d;
           if (d - hi_[i] > worst) {
             worst = d - hi_[i];
@@ -210,19 +285,25 @@ class BoundedTensionSolver {
           converged = true;
           break;
         }
+        // Pre-check (header), once: only when the unconstrained solution leaves the bounds.
+        if (it == 0 && clearly_outside(a, tau_nm - a * mid_, tol)) {
+          min_residual(a, tau_nm, tau_nm - a * mid_, tol, TensionStatus::kInfeasible, 0, res);
+          return res;
+        }
         t = 0;
       }
       ++it;
-      const Vector2 cp = lq.q_row(p);
+      const Vector2 gp = gs.weigh(gs.row(p));
       // Partial step: the first multiplier in S to reach zero (ties: smaller index).
       Scalar t1 = std::numeric_limits<Scalar>::infinity();
       int drop = -1;
       for (int i = 0; i < Ropes; ++i) {
         if (side[i] == 0) continue;
-        const Vector2 ci = lq.whiten(a(0, i), a(1, i));
-        const Scalar rate = Scalar(side[i] * sp) * ci.dot(cp);  // du_i/dt
+        const Vector2 zi = gs.lower(a(0, i), a(1, i));
+        const Scalar rate = Scalar(side[i] * sp) * zi.dot(gp);  // du_i/dt
         if (!(rate < Scalar(0))) continue;
-        const Scalar u = side[i] > 0 ? ci.dot(y) - hi_[i] : lo_[i] - ci.dot(y);
+        const Scalar di = zi.dot(w);
+        const Scalar u = side[i] > 0 ? di - hi_[i] : lo_[i] - di;
         const Scalar ti = std::max(u, Scalar(0)) / -rate;
         if (ti < t1) {
           t1 = ti;
@@ -231,13 +312,14 @@ class BoundedTensionSolver {
       }
       // Full step: p reaches its bound, unless it depends on S (then κ = 0).
       is_free[p] = false;
-      const detail::MaskedLq<Scalar, Ropes> lq_without(a, is_free, options_.rank_tolerance);
+      const detail::MaskedGs<Scalar, Ropes> gs_without(a, is_free, options_.rank_tolerance);
       is_free[p] = true;
       Scalar t2 = std::numeric_limits<Scalar>::infinity();
-      if (lq_without.full_rank) {
-        const Scalar ratio = (lq_without.l11 * lq_without.l22) / (lq.l11 * lq.l22);
-        const Scalar kappa = ratio * ratio;  // 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p
-        const Scalar dp = cp.dot(y) - Scalar(sp) * t;
+      if (gs_without.full_rank) {
+        // κ = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p as det(A′_{F∖p}A′_{F∖p}ᵀ)/det(A′_F A′_Fᵀ): no
+        // cancellation when p nearly depends on S.
+        const Scalar kappa = (gs_without.n1 * gs.d1) * (gs_without.n2 * gs.d2);
+        const Scalar dp = gs.row(p).dot(w) - Scalar(sp) * t;
         const Scalar violation = sp > 0 ? dp - hi_[p] : lo_[p] - dp;
         t2 = std::max(violation, Scalar(0)) / kappa;
       }
@@ -251,14 +333,14 @@ class BoundedTensionSolver {
         is_free[p] = false;
         delta[p] = bound;
         rho -= a.col(p) * bound;
-        lq = lq_without;
+        gs = gs_without;
         p = -1;
       } else {
         t += t1;
         side[drop] = 0;
         is_free[drop] = true;
         rho += a.col(drop) * delta[drop];
-        lq = detail::MaskedLq<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
+        gs = detail::MaskedGs<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
       }
     }
     Result gi;
@@ -275,24 +357,50 @@ class BoundedTensionSolver {
       }
     }
     // Infeasible (or, defensively, out of iterations): exact closest point of the polygon.
-    VectorR fallback;
-    const VectorR rho_mid = ref_ - mid_;
-    detail::zonotope_min_residual<Scalar, Ropes>(a, half_, tau_nm - a * mid_, fallback, &rho_mid);
-    finish(a, tau_nm, mid_ - ref_ + fallback,
-           infeasible || converged ? TensionStatus::kInfeasible : TensionStatus::kIterationLimit,
-           it, res);
+    min_residual(
+        a, tau_nm, tau_nm - a * mid_, tol,
+        infeasible || converged ? TensionStatus::kInfeasible : TensionStatus::kIterationLimit, it,
+        res);
     if (converged && gi.residual_nm < res.residual_nm) {
       res = gi;  // round-off beyond tol in both: keep the better, flagged not exact
-      res.status = TensionStatus::kInfeasible;
-    }
-    if (res.residual_nm <= tol) {
-      res.status = TensionStatus::kAtBound;  // on the edge: the exact bounded optimum
-      res.torque_exact = true;
+      res.status = TensionStatus::kInfeasible;  // (its residual is above tol)
     }
     return res;
   }
 
  private:
+  /// The pre-check of the header: some edge normal n = a_k⊥ with
+  /// |nᵀr_mid| − Σ_i h_i|a_iᵀn| > 4·tol·‖a_k‖₁ (τ farther than 3·tol from the polygon).
+  bool clearly_outside(const Matrix& a, const Vector2& r_mid, Scalar tol) const noexcept {
+    Scalar support[Ropes] = {};  // Σ_i h_i |a_i × a_k| = h_P(a_k⊥) − (a_k⊥)ᵀA′T_m
+    for (int i = 0; i < Ropes; ++i)
+      for (int k = i + 1; k < Ropes; ++k) {
+        const Scalar c = std::abs(a(0, i) * a(1, k) - a(1, i) * a(0, k));
+        support[k] += half_[i] * c;
+        support[i] += half_[k] * c;
+      }
+    for (int k = 0; k < Ropes; ++k) {
+      const Scalar excess = std::abs(a(0, k) * r_mid[1] - a(1, k) * r_mid[0]) - support[k];
+      if (excess > Scalar(4) * tol * (std::abs(a(0, k)) + std::abs(a(1, k)))) return true;
+    }
+    return false;
+  }
+
+  /// Minimum-residual fallback: the exact closest point of the polygon to τ
+  /// (zonotope_min_residual), in-bound tensions closest to T_ref among those;
+  /// kAtBound and exact when that residual is round-off (τ on the polygon's edge).
+  void min_residual(const Matrix& a, const Vector2& tau_nm, const Vector2& r_mid, Scalar tol,
+                    TensionStatus status, int iterations, Result& res) const noexcept {
+    VectorR fallback;
+    const VectorR rho_mid = ref_ - mid_;
+    detail::zonotope_min_residual<Scalar, Ropes>(a, half_, r_mid, fallback, &rho_mid);
+    finish(a, tau_nm, mid_ - ref_ + fallback, status, iterations, res);
+    if (res.residual_nm <= tol) {
+      res.status = TensionStatus::kAtBound;  // on the edge: the exact bounded optimum
+      res.torque_exact = true;
+    }
+  }
+
   /// Rank-1 A′ ≈ w qᵀ over the free ropes: q·δ = c with c the least-squares
   /// coordinate clamped to the reachable range, δ closest to 0 (T closest to T_ref).
   void degenerate(const Matrix& a, const Vector2& r, const bool* is_free,
