@@ -338,7 +338,7 @@ SoftRun soft_run(bool hard_start) {
     out.q.push_back(s.q);
     out.dq.push_back(s.dq);
     const auto before = tr.mode();
-    tr.advance(bench.dt());
+    EXPECT_EQ(tr.advance(bench.dt()), rlc::ClockStatus::kOk);
     if (before == rlc::GaitMode::kStarting && tr.mode() == rlc::GaitMode::kWalking) {
       out.walking = n + 1;
       if (!(k_bits().array() == k_at_start.array()).all()) out.k_frozen_in_ramps = false;

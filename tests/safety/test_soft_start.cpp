@@ -68,7 +68,7 @@ TYPED_TEST(SoftStartTyped, TransitionStateMachine) {
   const S dt = S(0.001);
   int periods = 0;
   while (tr.mode() == rlc::GaitMode::kStarting && periods < 10000) {
-    tr.advance(dt);
+    ASSERT_EQ(tr.advance(dt), rlc::ClockStatus::kOk);
     ++periods;
     if (periods == 500) {
       EXPECT_NEAR(tr.progress(), S(0.25), 1e-4);
@@ -78,20 +78,22 @@ TYPED_TEST(SoftStartTyped, TransitionStateMachine) {
   EXPECT_EQ(tr.mode(), rlc::GaitMode::kWalking);
   EXPECT_EQ(tr.progress(), S(1));
   EXPECT_EQ(tr.blend(), S(1));
-  tr.advance(dt);
+  EXPECT_EQ(tr.advance(dt), rlc::ClockStatus::kOk);  // walking: a valid step, no change
   EXPECT_EQ(tr.progress(), S(1));
   EXPECT_TRUE(tr.stop());
-  for (int k = 0; k < 600; ++k) tr.advance(dt);
+  for (int k = 0; k < 600; ++k) ASSERT_EQ(tr.advance(dt), rlc::ClockStatus::kOk);
   EXPECT_NEAR(tr.progress(), S(0.7), 1e-3);
   EXPECT_TRUE(tr.start());  // reversal mid-ramp continues from where it is
   EXPECT_NEAR(tr.progress(), S(0.7), 1e-3);
   EXPECT_GT(tr.rate_per_s(), S(0));
   tr.stop();
-  for (int k = 0; k < 3000; ++k) tr.advance(dt);
+  for (int k = 0; k < 3000; ++k) ASSERT_EQ(tr.advance(dt), rlc::ClockStatus::kOk);
   EXPECT_EQ(tr.mode(), rlc::GaitMode::kResting);
   EXPECT_EQ(tr.progress(), S(0));
-  tr.advance(std::numeric_limits<S>::quiet_NaN());  // ignored
-  EXPECT_EQ(tr.progress(), S(0));
+  EXPECT_EQ(tr.advance(std::numeric_limits<S>::quiet_NaN()), rlc::ClockStatus::kInvalidStep);
+  EXPECT_EQ(tr.advance(S(0)), rlc::ClockStatus::kInvalidStep);
+  EXPECT_EQ(tr.advance(-dt), rlc::ClockStatus::kInvalidStep);
+  EXPECT_EQ(tr.progress(), S(0));  // refused steps leave the ramp where it was
   EXPECT_THROW(rlc::GaitTransition<S>(S(0)), rlc::ConfigError);
   EXPECT_THROW(rlc::GaitTransition<S>(S(1), S(1.5)), rlc::ConfigError);
   try {
@@ -126,12 +128,12 @@ TYPED_TEST(SoftStartTyped, BlendedReferenceDerivativesMatchFiniteDifferences) {
     double scale[3] = {0, 0, 0};
     // Walk through the ramp in steps of h; compare at interior points.
     auto prev2 = ref.at_phase(S(phase), S(speed));
-    tr.advance(S(h));
+    ASSERT_EQ(tr.advance(S(h)), rlc::ClockStatus::kOk);
     phase += rate * h;
     auto prev1 = ref.at_phase(S(phase), S(speed));
     const int steps = int(1.4 / h);
     for (int k = 0; k < steps; ++k) {
-      tr.advance(S(h));
+      ASSERT_EQ(tr.advance(S(h)), rlc::ClockStatus::kOk);
       phase += rate * h;
       const auto now = ref.at_phase(S(phase), S(speed));
       const auto d = [&](const auto& a, const auto& b) {
@@ -199,12 +201,12 @@ TYPED_TEST(SoftStartTyped, SyncRampsGuidanceAndFreezesLearningOffTheGait) {
   EXPECT_EQ(c.guidance(), S(0));
   EXPECT_TRUE(c.learning_frozen());
   tr.start();
-  for (int k = 0; k < 500; ++k) tr.advance(S(0.001));
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(tr.advance(S(0.001)), rlc::ClockStatus::kOk);
   tr.sync(c);
   EXPECT_NEAR(c.guidance(), S(0.8) * rlc::SmoothStep<S>::at(S(0.5)).value, 1e-4);
   EXPECT_NEAR(c.guidance(), S(0.4), 1e-3);  // β(1/2) = 1/2
   EXPECT_TRUE(c.learning_frozen());
-  for (int k = 0; k < 600; ++k) tr.advance(S(0.001));
+  for (int k = 0; k < 600; ++k) ASSERT_EQ(tr.advance(S(0.001)), rlc::ClockStatus::kOk);
   ASSERT_EQ(tr.mode(), rlc::GaitMode::kWalking);
   tr.sync(c, /*learning_allowed=*/false);  // e.g. a latched fault
   EXPECT_TRUE(c.learning_frozen());

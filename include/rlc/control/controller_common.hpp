@@ -4,6 +4,7 @@
 #pragma once
 
 #include "rlc/control/types.hpp"
+#include "rlc/core/math.hpp"
 
 #include <Eigen/Core>
 
@@ -29,6 +30,17 @@ template <typename Scalar, int Dof>
   if (!(in.speed_factor * phase_rate_per_speed * in.dt_s <= Scalar(1)))
     return ControlStatus::kInvalidStep;
   return ControlStatus::kOk;
+}
+
+/// θ_d, θ̇_d, θ̈_d at the input's phase and speed for update(in), which then
+/// runs update(in, reference). A non-finite or negative phase/speed gives the
+/// reference at (0, 0): update refuses that input anyway, and a user's
+/// trajectory need not accept NaN (it may index a table by phase).
+template <class Trajectory, typename Scalar, int Dof>
+auto reference_for(const Trajectory& trajectory, const ControlInput<Scalar, Dof>& in) noexcept {
+  if (!(std::isfinite(in.phase) && std::isfinite(in.speed_factor) && in.speed_factor >= Scalar(0)))
+    return trajectory.at_phase(Scalar(0), Scalar(0));
+  return trajectory.at_phase(wrap_phase(in.phase), in.speed_factor);
 }
 
 /// Clips τ to ±τ_max in place; marks clipped joints.

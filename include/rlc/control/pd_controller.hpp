@@ -37,10 +37,7 @@ class PdController {
 
   /// One control period. noexcept, no allocation. e_s, D̂, L̂ᵀΦ outputs are zero.
   [[nodiscard]] Output update(const Input& in) noexcept {
-    Output out;
-    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
-    if (out.status != ControlStatus::kOk) return out;
-    return track(in, trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor));
+    return update(in, detail::reference_for(trajectory_, in));
   }
 
   /// The same period with θ_d, θ̇_d, θ̈_d at (in.phase, in.speed_factor)

@@ -72,10 +72,7 @@ class RepetitiveLearningController {
 
   /// One control period (see the file comment). noexcept, no allocation.
   [[nodiscard]] Output update(const Input& in) noexcept {
-    Output out;
-    out.status = detail::check_control_input(in, gains_.max_dt_s, rate_per_speed_);
-    if (out.status != ControlStatus::kOk) return out;
-    return track(in, trajectory_.at_phase(wrap_phase(in.phase), in.speed_factor));
+    return update(in, detail::reference_for(trajectory_, in));
   }
 
   /// The same period with θ_d, θ̇_d, θ̈_d at (in.phase, in.speed_factor)

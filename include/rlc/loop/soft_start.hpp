@@ -31,6 +31,7 @@
 #include "rlc/control/types.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
+#include "rlc/trajectory/phase_clock.hpp"
 
 #include <Eigen/Core>
 
@@ -87,8 +88,9 @@ class GaitTransition {
     return true;
   }
   /// Advance the ramp by one period; ends exactly at s = 0 or 1.
-  void advance(Scalar dt_s) noexcept {
-    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return;
+  /// kInvalidStep (ramp unchanged) for a dt that is not finite or not > 0.
+  [[nodiscard]] ClockStatus advance(Scalar dt_s) noexcept {
+    if (!(std::isfinite(dt_s) && dt_s > Scalar(0))) return ClockStatus::kInvalidStep;
     if (mode_ == GaitMode::kStarting) {
       s_ += dt_s / ramp_s_;
       if (s_ >= Scalar(1)) {
@@ -102,6 +104,7 @@ class GaitTransition {
         mode_ = GaitMode::kResting;
       }
     }
+    return ClockStatus::kOk;
   }
   /// Jump to walking (s = 1), e.g. a simulation that starts on the gait.
   void set_walking() noexcept {

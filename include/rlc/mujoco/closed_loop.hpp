@@ -9,7 +9,8 @@
 //      applied as qfrc_applied, held over the period (E, V from the period
 //      start, D at the middle of the period);
 //   4. mj_step with the model's integrator (RK4) and timestep dt.
-// Metrics and the observer are as in rlc::simulate, plus tension diagnostics.
+// The loop itself is rlc::simulate's (detail::run_closed_loop); metrics and the
+// observer are as there, plus tension diagnostics.
 #pragma once
 
 #include "rlc/cable/rope_kinematics.hpp"
@@ -54,9 +55,7 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
     const Disturbance& disturbance, const Solver& solver,
     const SimulationSettings<double>& settings, Observer&& observer = Observer{}) {
   using Vector2 = Eigen::Vector2d;
-  require_positive("simulation.dt_s", settings.dt_s);
-  if (settings.cycles < 1)
-    detail::throw_config_error("simulation.cycles", settings.cycles, "must be >= 1");
+  detail::check_simulation_settings(settings);
   if (!plant.has_ropes())
     detail::throw_config_error("simulate_on_mujoco.plant", "no ropes",
                                "the MuJoCo plant needs its ropes");
@@ -64,9 +63,6 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
     detail::throw_config_error("simulation.dt_s", settings.dt_s, "refused by MuJoCo");
   GaitPhaseClock<double> clock(trajectory.omega_rad_s(), settings.speed_factor,
                                settings.speed_factor > 2.0 ? settings.speed_factor : 2.0);
-  MujocoSimulationResult<Ropes> result;
-  result.cycles.resize(static_cast<std::size_t>(settings.cycles));
-
   const auto start = trajectory.at_phase(0.0, settings.speed_factor);
   if (plant.set_state(start.position, start.velocity) != MujocoStatus::kOk)
     detail::throw_config_error("simulate_on_mujoco.trajectory", "start",
@@ -75,57 +71,33 @@ MujocoSimulationResult<Ropes> simulate_on_mujoco(
   const int warnings_at_start = plant.warnings();
   const LegModel<double>& leg = plant.leg();
 
-  CycleMetricsAccumulator<double> metrics;
+  MujocoSimulationResult<Ropes> result;
   const double dt = settings.dt_s;
-  while (clock.cycle() < settings.cycles) {
-    const auto c = static_cast<std::size_t>(clock.cycle());
-    const double phase = clock.phase();
-    const Vector2 q = plant.position_rad(), dq = plant.velocity_rad_s();
+  detail::run_closed_loop(
+      plant, clock, controller, trajectory, settings, nullptr, result,
+      [&](const SimulationSample<double>& period, const auto&) {
+        const Vector2& q = period.position_rad;
+        const auto tension = solver.solve(structure_matrix(plant.ropes(), q), period.torque_nm);
+        if (!exact(tension.status)) ++result.inexact_tension_periods;
+        if (tension.residual_nm > result.max_torque_residual_nm)
+          result.max_torque_residual_nm = tension.residual_nm;
 
-    ControlInput<double, 2> in;
-    in.phase = phase;
-    in.speed_factor = clock.speed_factor();
-    in.time_s = clock.elapsed_s();
-    in.dt_s = dt;
-    in.position_rad = q;
-    in.velocity_rad_s = dq;
-    const auto out = controller.update(in);
-    const Vector2 tau = out.torque_nm;
-    if (is_fault(out.status)) ++result.fault_periods;
-    if (out.status == ControlStatus::kSaturated) ++result.saturated_periods;
+        MujocoSimulationSample<Ropes> sample;
+        static_cast<SimulationSample<double>&>(sample) = period;
+        sample.tensions_n = tension.tensions_n;
+        sample.achieved_torque_nm = tension.achieved_torque_nm;
+        sample.tension_status = tension.status;
+        observer(sample);
 
-    const auto tension = solver.solve(structure_matrix(plant.ropes(), q), tau);
-    if (!exact(tension.status)) ++result.inexact_tension_periods;
-    if (tension.residual_nm > result.max_torque_residual_nm)
-      result.max_torque_residual_nm = tension.residual_nm;
-
-    const auto desired = trajectory.at_phase(phase, clock.speed_factor());
-    const Vector2 e = q - desired.position, de = dq - desired.velocity;
-    auto& m = result.cycles[c];
-    metrics.add(m, e, de, tau);
-    MujocoSimulationSample<Ropes> sample;
-    static_cast<SimulationSample<double>&>(sample) = SimulationSample<double>{
-        clock.elapsed_s(), phase, clock.cycle(), desired.position, desired.velocity, q, dq, tau,
-        out.status};
-    sample.tensions_n = tension.tensions_n;
-    sample.achieved_torque_nm = tension.achieved_torque_nm;
-    sample.tension_status = tension.status;
-    observer(sample);
-
-    const Vector2 passive =
-        leg.elastic(q) + leg.viscous(dq) + disturbance(phase + 0.5 * dt * clock.phase_rate_hz());
-    const MujocoStatus stepped = plant.step(tension.tensions_n, -passive);
-    if (clock.advance(dt) != ClockStatus::kOk) break;  // dt > 0: only past 2^53 cycles
-    ++result.periods;
-
-    if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);
-    // MuJoCo resets the state after a bad acceleration and warns: stop then too.
-    if (stepped != MujocoStatus::kOk || !plant.position_rad().allFinite() ||
-        !plant.velocity_rad_s().allFinite()) {
-      result.diverged = true;
-      break;
-    }
-  }
+        const Vector2 passive = leg.elastic(q) + leg.viscous(period.velocity_rad_s) +
+                                disturbance(period.phase + 0.5 * dt * clock.phase_rate_hz());
+        const MujocoStatus stepped = plant.step(tension.tensions_n, -passive);
+        const bool clock_ok = clock.advance(dt) == ClockStatus::kOk;
+        // MuJoCo resets the state after a bad acceleration and warns: stop then too.
+        return detail::PeriodStep{clock_ok, stepped == MujocoStatus::kOk &&
+                                                plant.position_rad().allFinite() &&
+                                                plant.velocity_rad_s().allFinite()};
+      });
   result.mujoco_warnings = plant.warnings() - warnings_at_start;
   return result;
 }

@@ -498,14 +498,21 @@ class TherapySession {
     controller_.set_learning_frozen(!learn);
   }
 
+  /// dt > 0 is checked at construction, so a refused ramp step is a broken
+  /// invariant: stop rather than hold the blend.
+  void advance_ramp() noexcept {
+    if (transition_.advance(loop_.config().dt_s) != ClockStatus::kOk)
+      (void)loop_.supervisor().trip(FaultReason::kExternalStop, 0);
+  }
+
   void finish_period(const LoopReport<Scalar>& r) noexcept {
     if (loop_.supervisor().faulted() && state_ != SessionState::kFault) {
       enter_fault(double(r.time_s));
     } else if (state_ == SessionState::kSoftStart && ramp_started_) {
-      transition_.advance(loop_.config().dt_s);
+      advance_ramp();
       if (transition_.mode() == GaitMode::kWalking) state_ = SessionState::kTraining;
     } else if (state_ == SessionState::kSoftStop) {
-      transition_.advance(loop_.config().dt_s);
+      advance_ramp();
       if (transition_.mode() == GaitMode::kResting) {
         state_ = SessionState::kDone;
         loop_.supervisor().set_hold(true);

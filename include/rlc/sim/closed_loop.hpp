@@ -99,34 +99,34 @@ struct NoObserver {
   void operator()(const Sample&) const noexcept {}
 };
 
-/// Runs `controller` on `leg` under `disturbance` (a callable phase → torque
-/// [hip, knee], N·m) for settings.cycles gait cycles, starting on the desired
-/// trajectory at φ = 0 with its velocity. `noise` (optional) corrupts what the
-/// controller measures. `observer(sample)` is called once a period.
-template <typename Scalar, class Controller, class Trajectory, class Disturbance,
-          class Observer = NoObserver>
-SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& controller,
-                                  const Trajectory& trajectory, const Disturbance& disturbance,
-                                  const SimulationSettings<Scalar>& settings,
-                                  std::type_identity_t<MeasurementNoise<Scalar>>* noise = nullptr,
-                                  Observer&& observer = Observer{}) {
-  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
+namespace detail {
+template <typename Scalar>
+void check_simulation_settings(const SimulationSettings<Scalar>& settings) {
   require_positive("simulation.dt_s", settings.dt_s);
   if (settings.cycles < 1)
     detail::throw_config_error("simulation.cycles", settings.cycles, "must be >= 1");
+}
 
-  RigidLegPlant<Scalar, detail::DisturbanceRef<Disturbance>> plant(
-      leg, detail::DisturbanceRef<Disturbance>{&disturbance},
-      GaitPhaseClock<Scalar>(
-          trajectory.omega_rad_s(), settings.speed_factor,
-          settings.speed_factor > Scalar(2) ? settings.speed_factor : Scalar(2)));
-  GaitPhaseClock<Scalar>& clock = plant.clock();  // the true phase, also the controller's
-  SimulationResult<Scalar> result;
+/// What one period's actuation reports to the loop after stepping the plant.
+struct PeriodStep {
+  bool clock_ok;      ///< the clock advanced (false only past 2^53 cycles)
+  bool plant_finite;  ///< the plant is still in a finite, accepted state
+};
+
+/// The closed loop of simulate() and simulate_on_mujoco(), written once. Per
+/// period: read the plant (θ, θ̇), let `noise` corrupt what the controller
+/// measures, controller.update, metrics of the true state against θ_d, then
+/// `actuate(sample, out)` calls the observer, applies the command to the plant
+/// over [t, t + dt] and advances `clock` (torque held, or tensions held through
+/// the ropes: the plant decides). Stops after settings.cycles gait cycles, at a
+/// clock refusal or when the plant leaves the finite numbers (result.diverged).
+template <typename Scalar, LegPlant Plant, class Controller, class Trajectory, class Actuate>
+void run_closed_loop(Plant& plant, const GaitPhaseClock<Scalar>& clock, Controller& controller,
+                     const Trajectory& trajectory, const SimulationSettings<Scalar>& settings,
+                     std::type_identity_t<MeasurementNoise<Scalar>>* noise,
+                     std::type_identity_t<SimulationResult<Scalar>>& result, Actuate&& actuate) {
+  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
   result.cycles.resize(static_cast<std::size_t>(settings.cycles));
-
-  const auto start = trajectory.at_phase(Scalar(0), settings.speed_factor);
-  plant.set_state(start.position, start.velocity);
-
   CycleMetricsAccumulator<Scalar> metrics;
   const Scalar dt = settings.dt_s;
   while (clock.cycle() < settings.cycles) {
@@ -146,27 +146,59 @@ SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& contr
       in.velocity_rad_s = dq;
     }
     const auto out = controller.update(in);
-    const Vector2 tau = out.torque_nm;
     if (is_fault(out.status)) ++result.fault_periods;
     if (out.status == ControlStatus::kSaturated) ++result.saturated_periods;
 
     const auto desired = trajectory.at_phase(phase, clock.speed_factor());
     const Vector2 e = q - desired.position, de = dq - desired.velocity;
     auto& m = result.cycles[c];
-    metrics.add(m, e, de, tau);
-    observer(SimulationSample<Scalar>{clock.elapsed_s(), phase, clock.cycle(), desired.position,
-                                      desired.velocity, q, dq, tau, out.status});
-
-    // Plant over [t, t + dt] with τ held; the disturbance follows the phase.
-    if (plant.step_held(tau, dt) != ClockStatus::kOk) break;  // dt > 0: only past 2^53 cycles
+    metrics.add(m, e, de, out.torque_nm);
+    const PeriodStep stepped = actuate(
+        SimulationSample<Scalar>{clock.elapsed_s(), phase, clock.cycle(), desired.position,
+                                 desired.velocity, q, dq, out.torque_nm, out.status},
+        out);
+    if (!stepped.clock_ok) break;
     ++result.periods;
 
     if (clock.cycle() != static_cast<std::int64_t>(c)) metrics.finish(m);
-    if (!plant.state().allFinite()) {
+    if (!stepped.plant_finite) {
       result.diverged = true;
       break;
     }
   }
+}
+}  // namespace detail
+
+/// Runs `controller` on `leg` under `disturbance` (a callable phase → torque
+/// [hip, knee], N·m) for settings.cycles gait cycles, starting on the desired
+/// trajectory at φ = 0 with its velocity. `noise` (optional) corrupts what the
+/// controller measures. `observer(sample)` is called once a period.
+template <typename Scalar, class Controller, class Trajectory, class Disturbance,
+          class Observer = NoObserver>
+SimulationResult<Scalar> simulate(const LegModel<Scalar>& leg, Controller& controller,
+                                  const Trajectory& trajectory, const Disturbance& disturbance,
+                                  const SimulationSettings<Scalar>& settings,
+                                  std::type_identity_t<MeasurementNoise<Scalar>>* noise = nullptr,
+                                  Observer&& observer = Observer{}) {
+  detail::check_simulation_settings(settings);
+  RigidLegPlant<Scalar, detail::DisturbanceRef<Disturbance>> plant(
+      leg, detail::DisturbanceRef<Disturbance>{&disturbance},
+      GaitPhaseClock<Scalar>(
+          trajectory.omega_rad_s(), settings.speed_factor,
+          settings.speed_factor > Scalar(2) ? settings.speed_factor : Scalar(2)));
+  const auto start = trajectory.at_phase(Scalar(0), settings.speed_factor);
+  plant.set_state(start.position, start.velocity);
+
+  SimulationResult<Scalar> result;
+  // The plant's clock is the true phase, also the controller's; τ is held over
+  // the period and the disturbance follows the phase within it.
+  detail::run_closed_loop(
+      plant, plant.clock(), controller, trajectory, settings, noise, result,
+      [&](const SimulationSample<Scalar>& sample, const auto&) {
+        observer(sample);
+        const bool clock_ok = plant.step_held(sample.torque_nm, settings.dt_s) == ClockStatus::kOk;
+        return detail::PeriodStep{clock_ok, plant.state().allFinite()};
+      });
   return result;
 }
 
