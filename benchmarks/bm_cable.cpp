@@ -9,6 +9,7 @@
 // BM_TensionSolveBounded median ≤ 250 ns, worst_solve_ns ≤ 1 µs (Release).
 #include <benchmark/benchmark.h>
 
+#include "../tests/cable/torque_hull.hpp"  // the polygon oracle of the cable tests
 #include "latency.hpp"
 
 #include <rlc/cable/cable.hpp>
@@ -53,39 +54,9 @@ std::vector<CableCase> cable_cases() {
 
 using V2 = Eigen::Vector2d;
 
-double cross(const V2& o, const V2& a, const V2& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-/// Torque polygon at A′ for the default limits [10 N, 400 N]: convex hull
-/// (counter-clockwise) of the 2^6 corner torques, by Andrew's monotone chain,
-/// independent of the solver's own zonotope code.
-std::vector<V2> torque_hull(const Eigen::Matrix<double, 2, 6>& a) {
-  std::vector<V2> pts;
-  for (int code = 0; code < 64; ++code) {
-    Eigen::Matrix<double, 6, 1> t;
-    for (int i = 0; i < 6; ++i) t[i] = (code >> i) & 1 ? 400.0 : 10.0;
-    pts.push_back(a * t);
-  }
-  std::sort(pts.begin(), pts.end(), [](const V2& p, const V2& q) {
-    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
-  });
-  std::vector<V2> h(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0) --k;
-    h[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 /// Near-edge grid, the cases where the bounded solver does the most work
-/// (tests/cable/test_grid.cpp checks its answers on a denser one): 20 × 10
+/// (tests/cable/test_grid.cpp checks its answers on a denser one; the
+/// polygon is its oracle, tests/cable/torque_hull.hpp, at [10 N, 400 N]): 20 × 10
 /// postures over the gait's range of motion with slack (hip −25…20°, knee
 /// −2…60°), default geometry; at each, τ on every vertex and edge midpoint of
 /// the torque polygon and 1e-9, 1e-6, 1e-3, 1 N·m inside and outside (edge
@@ -99,7 +70,8 @@ std::vector<CableCase> near_edge_grid() {
       const V2 q(rlc::deg_to_rad(-25.0 + 45.0 * ih / 19.0),
                  rlc::deg_to_rad(-2.0 + 62.0 * ik / 9.0));
       const auto a = rlc::structure_matrix(geometry, q);
-      const auto hull = torque_hull(a);
+      const auto hull = rlc::test::torque_hull<6>(a, Eigen::Matrix<double, 6, 1>::Constant(10.0),
+                                                  Eigen::Matrix<double, 6, 1>::Constant(400.0));
       const std::size_t n = hull.size();
       for (std::size_t k = 0; k < n; ++k) {
         const V2 p = hull[k], next = hull[(k + 1) % n], prev = hull[(k + n - 1) % n];

@@ -9,8 +9,8 @@
 // rank-1 A′ (knee moment arms scaled to 1e-3 … 1e-9 m).
 //
 // Oracle, not the solver: the polygon is the convex hull of the 2^R corner
-// torques A′T (T_i ∈ {T_min,i, T_max,i}), built here by Andrew's monotone
-// chain; the minimum residual of an infeasible τ is its distance to that hull.
+// torques A′T (T_i ∈ {T_min,i, T_max,i}), by Andrew's monotone chain
+// (torque_hull.hpp); the minimum residual of an infeasible τ is its distance to that hull.
 // A sub-sample is also checked against the enumeration oracle (oracle.hpp)
 // for the optimum ‖T − T_ref‖.
 //
@@ -18,6 +18,7 @@
 // the full grid (≈ 0.5 M solves) runs in the Debug and ASan suites alike; no
 // sub-sampling of postures is needed.
 #include "oracle.hpp"
+#include "torque_hull.hpp"
 
 #include <rlc/cable/cable.hpp>
 #include <rlc/core/math.hpp>
@@ -38,34 +39,8 @@ using Mat = Eigen::Matrix<double, 2, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using V2 = Eigen::Vector2d;
 
-double cross(const V2& o, const V2& a, const V2& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-/// Convex hull (counter-clockwise, collinear points dropped) of the corner torques.
-std::vector<V2> torque_hull(const Mat& a, const Vec6& lo, const Vec6& hi) {
-  std::vector<V2> pts;
-  for (int code = 0; code < 64; ++code) {
-    Vec6 t;
-    for (int i = 0; i < 6; ++i) t[i] = (code >> i) & 1 ? hi[i] : lo[i];
-    pts.push_back(a * t);
-  }
-  std::sort(pts.begin(), pts.end(), [](const V2& p, const V2& q) {
-    return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
-  });
-  std::vector<V2> h(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0) --k;
-    h[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  h.resize(k > 1 ? k - 1 : k);
-  return h;
-}
+using rlc::test::cross;
+using rlc::test::torque_hull;
 
 /// Distance of τ to the hull (0 inside).
 double hull_distance(const std::vector<V2>& h, const V2& tau) {
