@@ -20,6 +20,21 @@ using K = OperatorCommandKind;
 
 constexpr long kMaxPeriods = 200000;
 
+/// Periods stepped until the session reports `state` (−1: not within kMaxPeriods).
+template <typename S>
+long periods_to(S& s, SessionState state) {
+  return step_until(
+      s, [state](const auto& r) { return r.state == state; }, kMaxPeriods);
+}
+
+/// From idle: one period, the operator's start, then periods until training.
+template <typename S>
+[[nodiscard]] bool start_training(S& s) {
+  (void)s.step();
+  return s.handle(command(K::kStart)) == CommandStatus::kAccepted &&
+         periods_to(s, SessionState::kTraining) > 0;
+}
+
 template <typename S>
 bool all_ropes_at(const S& step, double t) {
   for (int i = 0; i < 6; ++i)
@@ -50,14 +65,12 @@ TEST(Session, StateMachineRunsEveryTransitionInOrder) {
     // The reference starts at the measured posture (no step in θ_d).
     EXPECT_LE((first.loop.desired_position_rad - s.rest_position_rad()).cwiseAbs().maxCoeff(),
               1e-12);
-    const long to_training = step_until(
-        s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods);
+    const long to_training = periods_to(s, SessionState::kTraining);
     // ramp_s = 1 s at dt = 1 ms: 1000 periods of ramp, counting the first.
     EXPECT_EQ(to_training + 1, 1000);
     EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
     EXPECT_EQ(s.state(), SessionState::kSoftStop);
-    const long to_done = step_until(
-        s, [](const auto& r) { return r.state == SessionState::kDone; }, kMaxPeriods);
+    const long to_done = periods_to(s, SessionState::kDone);
     EXPECT_EQ(to_done, 1000);
     const auto after = s.step();
     EXPECT_TRUE(all_ropes_at(after, t_min));
@@ -91,18 +104,14 @@ TEST(Session, CommandsInTheWrongStateAreRefusedWithAStatus) {
     ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
     EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kWrongState);
     EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kWrongState);
-    ASSERT_GT(step_until(
-                  s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods),
-              0);
+    ASSERT_GT(periods_to(s, SessionState::kTraining), 0);
     EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kWrongState);
     EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kWrongState);
     EXPECT_EQ(s.state(), SessionState::kTraining);
     // done
     ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
     EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kWrongState);
-    ASSERT_GT(step_until(
-                  s, [](const auto& r) { return r.state == SessionState::kDone; }, kMaxPeriods),
-              0);
+    ASSERT_GT(periods_to(s, SessionState::kDone), 0);
     for (auto k : {K::kStart, K::kSoftStop, K::kSetSpeed, K::kSetGuidance, K::kFreezeLearning,
                    K::kResumeLearning, K::kResetFault})
       EXPECT_EQ(s.handle(command(k, 0.5)), CommandStatus::kWrongState) << to_string(k);
@@ -200,11 +209,7 @@ TEST(Session, PlcEmergencyStopGivesTheSafeOutputInTheSamePeriod) {
   SessionConfig cfg = quick_session(0.5);
   cfg.profile_path = dir.file("patient.rlcprof");
   test::with_rlc_session(sc, plc, cfg, [&](auto& s) {
-    (void)s.step();
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
-    ASSERT_GT(step_until(
-                  s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods),
-              0);
+    ASSERT_TRUE(start_training(s));
     for (int k = 0; k < 2000; ++k) ASSERT_TRUE(s.step().loop.controller_ran);
     const auto k_before = s.controller().disturbance_learner().coefficients().eval();
     plc.set_emergency_stop(true);
@@ -231,9 +236,7 @@ TEST(Session, PlcEmergencyStopGivesTheSafeOutputInTheSamePeriod) {
     EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kAccepted);
     EXPECT_EQ(s.step().state, SessionState::kIdle);
     EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
-    EXPECT_GT(step_until(
-                  s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods),
-              0);
+    EXPECT_GT(periods_to(s, SessionState::kTraining), 0);
   });
 }
 
@@ -242,11 +245,7 @@ TEST(Session, OperatorEmergencyStopLatchesInThePeriodItIsHandled) {
   const Scenario sc = test::session_scenario();
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
   test::with_rlc_session(sc, plc, quick_session(0.5), [&](auto& s) {
-    (void)s.step();
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
-    ASSERT_GT(step_until(
-                  s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods),
-              0);
+    ASSERT_TRUE(start_training(s));
     ASSERT_EQ(s.post(command(K::kEmergencyStop)), CommandStatus::kAccepted);
     const auto r = s.step();
     EXPECT_EQ(r.state, SessionState::kFault);
@@ -294,11 +293,7 @@ struct TrainingRms {
 template <typename S>
 TrainingRms train(S& s, int cycles) {
   TrainingRms out;
-  (void)s.step();
-  EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
-  EXPECT_GT(step_until(
-                s, [](const auto& r) { return r.state == SessionState::kTraining; }, kMaxPeriods),
-            0);
+  EXPECT_TRUE(start_training(s));
   // Skip to the next cycle boundary, then accumulate whole cycles.
   auto r = s.step();
   const std::int64_t c0 = r.loop.cycle;
@@ -320,9 +315,7 @@ TrainingRms train(S& s, int cycles) {
     if (r.state == SessionState::kFault) break;
   }
   EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
-  EXPECT_GT(step_until(
-                s, [](const auto& r2) { return r2.state == SessionState::kDone; }, kMaxPeriods),
-            0);
+  EXPECT_GT(periods_to(s, SessionState::kDone), 0);
   return out;
 }
 
