@@ -31,38 +31,6 @@ using SteadyClock = std::chrono::steady_clock;
 constexpr int kCommandDb = 100;
 constexpr int kFeedbackDb = 101;
 
-/// PlcTransport adapter for the lockstep virtual robot: read_feedback reads
-/// again until the feedback echoes the last sequence written (or the deadline
-/// passes; the loop then sees the lag, at most 1). This makes the TCP run
-/// period-for-period the in-process one whatever the machine load.
-struct LockstepTransport {
-  S7Transport& inner;
-  std::int32_t last_sent{0};
-  bool sent{false};
-
-  TransportStatus write_command(const BasicCommandBlock<double>& c, Deadline d) noexcept {
-    const auto s = inner.write_command(c, d);
-    if (s == TransportStatus::kOk) {
-      last_sent = c.sequence;
-      sent = true;
-    }
-    return s;
-  }
-  // A poll that runs into the deadline after a good read is not a failed read:
-  // the loop gets the last good (lagging) block and judges the lag itself.
-  TransportStatus read_feedback(BasicFeedbackBlock<double>& fb, Deadline d) noexcept {
-    auto s = inner.read_feedback(fb, d);
-    while (s == TransportStatus::kOk && sent && fb.sequence_echo != last_sent &&
-           TransportClock::now() < d) {
-      BasicFeedbackBlock<double> again;
-      if (inner.read_feedback(again, d) != TransportStatus::kOk) break;
-      fb = again;
-    }
-    return s;
-  }
-};
-static_assert(PlcTransport<LockstepTransport, double>);
-
 /// Per-cycle position RMS of the MEASURED angle (the feedback the loop used)
 /// against the desired trajectory at the period's phase.
 struct CycleRms {
@@ -84,16 +52,22 @@ struct CycleRms {
 };
 
 /// The controller side over TCP: the default scenario's RLC, solver and
-/// geometry; S7Transport to the server; the loop tolerates a lag of 1.
+/// geometry; S7Transport to the server, which polls until the feedback echoes
+/// the last command written (await_echo, the lockstep robot), so the TCP run is
+/// period for period the in-process one whatever the machine load; the loop
+/// tolerates a lag of 1. S7Transport drives hardware, so the loop is
+/// supervised (the default scenario's [safety] table), as on the robot.
 struct TcpLoop {
   using Scenario = LoopScenario<double>;
-  using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, LockstepTransport>;
+  using Supervisor = LoopSafetySupervisor<double>;
+  using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, S7Transport, Supervisor>;
 
   static S7TransportConfig transport_config(std::uint16_t port) {
     S7TransportConfig c;
     c.client.port = port;
     c.command_db = kCommandDb;
     c.feedback_db = kFeedbackDb;
+    c.await_echo = true;
     return c;
   }
   static ControlLoopConfig<double> loop_config() {
@@ -107,33 +81,8 @@ struct TcpLoop {
         geometry(winter_rope_geometry(LegParameters<double>::default_scenario())),
         controller(gait, presets::tuned_default<double>()),
         s7(transport_config(port)),
-        lockstep{s7},
-        loop(controller, solver, lockstep, geometry, loop_config()) {}
-
-  Scenario::Gait gait;
-  RopeGeometry<double, 6> geometry;
-  Scenario::Controller controller;
-  Scenario::Solver solver{};
-  S7Transport s7;
-  LockstepTransport lockstep;
-  Loop loop;
-};
-
-/// TcpLoop with the safety supervisor configured from the default scenario's
-/// [safety] table (Scenario::supervisor_config()).
-struct SupervisedTcpLoop {
-  using Scenario = LoopScenario<double>;
-  using Supervisor = LoopSafetySupervisor<double>;
-  using Loop = ControlLoop<Scenario::Controller, Scenario::Solver, LockstepTransport, Supervisor>;
-
-  explicit SupervisedTcpLoop(std::uint16_t port)
-      : gait(presets::paper_gait<double>()),
-        geometry(winter_rope_geometry(LegParameters<double>::default_scenario())),
-        controller(gait, presets::tuned_default<double>()),
-        s7(TcpLoop::transport_config(port)),
-        lockstep{s7},
         supervisor_config(rlc::Scenario::builtin_default().supervisor_config()),
-        loop(controller, solver, lockstep, geometry, TcpLoop::loop_config(),
+        loop(controller, solver, s7, geometry, loop_config(),
              Supervisor(controller.trajectory(), supervisor_config)) {}
 
   Scenario::Gait gait;
@@ -141,7 +90,6 @@ struct SupervisedTcpLoop {
   Scenario::Controller controller;
   Scenario::Solver solver{};
   S7Transport s7;
-  LockstepTransport lockstep;
   SupervisorConfig<double, 2, 6> supervisor_config;
   Loop loop;
 };
@@ -206,7 +154,7 @@ TEST(VirtualRobot, RlcOverTcpConvergesLikeTheInProcessPlc) {
                   b, a / b);
     }
   }
-  // Lockstep (the adapter waits for the echo of each command, 2 s deadline):
+  // Lockstep (the transport waits for the echo of each command, 2 s deadline):
   // no period may lag, so the robot ran exactly the in-process plant on
   // exactly the same bytes and the runs agree bit for bit.
   EXPECT_EQ(lagged, 0);
@@ -277,7 +225,7 @@ TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) 
   constexpr int kFresh = 300;  // plant periods with live feedback
   VirtualRobotRig rig({"--freeze-feedback-after", std::to_string(kFresh)});
   ASSERT_TRUE(rig.start());
-  SupervisedTcpLoop tcp(rig.port);
+  TcpLoop tcp(rig.port);
   ASSERT_EQ(tcp.s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
   const double t_min = tcp.supervisor_config.tension.min_n[0];
   const int window = tcp.supervisor_config.max_stale_periods;
@@ -298,7 +246,7 @@ TEST(VirtualRobot, FrozenFeedbackGivesPreloadAndLatchesWithinTheWatchdogWindow) 
   int latched_at = -1;
   for (int k = 1; k <= 50 && SteadyClock::now() < give_up; ++k) {
     const auto now = TransportClock::now();
-    // Short deadline: the lockstep adapter waits for an echo that never comes.
+    // Short deadline: the transport polls for an echo that never comes.
     const auto r = tcp.loop.step(now + 20ms, now + 1s);
     EXPECT_EQ(r.sequence_echo, kFresh) << "frozen block changed at " << k;
     EXPECT_TRUE(r.safe_output) << "period " << k << " after the freeze";
