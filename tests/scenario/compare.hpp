@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <tuple>
 
 namespace rlc::test {
 
@@ -195,6 +196,21 @@ inline void same(const S7TransportConfig& a, const S7TransportConfig& b, const s
   same(a.feedback_offset, b.feedback_offset, w + ".feedback_offset");
 }
 
+inline void same(const std::optional<LegSideScenario>& a, const std::optional<LegSideScenario>& b,
+                 const std::string& w) {
+  ASSERT_EQ(a.has_value(), b.has_value()) << w;
+  if (!a) return;
+  same(a->height_m, b->height_m, w + ".height_m");
+  same(a->mass_kg, b->mass_kg, w + ".mass_kg");
+  for (const auto& [name, x, y] :
+       {std::tuple{".stiffness_nm_rad", &a->stiffness_nm_rad, &b->stiffness_nm_rad},
+        std::tuple{".damping_nms_rad", &a->damping_nms_rad, &b->damping_nms_rad}}) {
+    ASSERT_EQ(x->has_value(), y->has_value()) << w << name;
+    if (x->has_value()) same(**x, **y, w + name);
+  }
+  same(a->disturbance_scale, b->disturbance_scale, w + ".disturbance_scale");
+}
+
 inline void same(const SegmentOverride& a, const SegmentOverride& b, const std::string& w) {
   same(a.mass_kg, b.mass_kg, w + ".mass_kg");
   same(a.length_m, b.length_m, w + ".length_m");
@@ -210,6 +226,10 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(pa.mass_kg, pb.mass_kg, w + ".patient.mass_kg");
   same(pa.thigh, pb.thigh, w + ".patient.thigh");
   same(pa.shank, pb.shank, w + ".patient.shank");
+  same(pa.left, pb.left, w + ".patient.left");
+  same(pa.right, pb.right, w + ".patient.right");
+  same(a.bilateral.right_phase_offset, b.bilateral.right_phase_offset,
+       w + ".bilateral.right_phase_offset");
   same(pa.gravity_m_s2, pb.gravity_m_s2, w + ".patient.gravity_m_s2");
   same(pa.stiffness_nm_rad, pb.stiffness_nm_rad, w + ".patient.stiffness_nm_rad");
   same(pa.neutral_angle_rad, pb.neutral_angle_rad, w + ".patient.neutral_angle_rad");
@@ -224,9 +244,10 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(ta.speed_factor, tb.speed_factor, w + ".trajectory.speed_factor");
 
   same(a.controller.type, b.controller.type, w + ".controller.type");
-  same(a.controller.rlc, b.controller.rlc, w + ".controller.rlc");
+  // The gains as the scenario hands them out (their tracking guard comes from [safety]).
+  same(a.rlc_gains(), b.rlc_gains(), w + ".controller.rlc");
   same(a.controller.pd_source, b.controller.pd_source, w + ".controller.pd_source");
-  same(a.controller.pd, b.controller.pd, w + ".controller.pd");
+  same(a.pd_gains(), b.pd_gains(), w + ".controller.pd");
 
   const auto &da = a.disturbance, &db = b.disturbance;
   same(da.type, db.type, w + ".disturbance.type");

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <rlc/control/computed_torque_controller.hpp>
 #include <rlc/scenario/toml.hpp>
 
 #include "alloc_counter.hpp"
@@ -144,8 +145,11 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   // Every object against the library's own constructors and presets.
   const auto leg = LegParameters<double>::from_anthropometry(1.75, 70.0);
   same(s.leg_parameters(), leg, "leg");
-  same(s.rlc_gains(), presets::tuned_default<double>(), "rlc");
-  same(s.pd_gains(), pd_gains_matching(presets::tuned_default<double>()), "pd");
+  // The controllers' |e_f| guard follows safety.max_tracking_error_rad (15° on both joints).
+  auto rlc = presets::tuned_default<double>();
+  rlc.max_tracking_error_rad = deg_to_rad(15.0);
+  same(s.rlc_gains(), rlc, "rlc");
+  same(s.pd_gains(), pd_gains_matching(rlc), "pd");
   EXPECT_EQ(s.controller.type, "rlc");
   const auto gait = presets::paper_gait<double>();
   const auto traj = s.joint_trajectory();
@@ -184,11 +188,26 @@ TEST(ScenarioFiles, DefaultTomlResolvesToTheLibraryDefaults) {
   same(s, Scenario::builtin_default(), "default.toml");
 }
 
+TEST(ScenarioFiles, BilateralTomlIsTheBuiltinHemipareticPatient) {
+  SCOPED_TRACE(kRegenerate);
+  const Scenario s = load_scenario(kDir / "bilateral.toml");
+  ASSERT_TRUE(s.is_bilateral());
+  EXPECT_EQ(s.disturbance_scale(LegSide::kLeft), 3.0);
+  EXPECT_EQ(s.disturbance_scale(LegSide::kRight), 1.0);
+  EXPECT_EQ(s.bilateral.right_phase_offset, 0.5);
+  // The right leg is the one-leg default patient.
+  same(s.leg_scenario(LegSide::kRight).leg_parameters(),
+       Scenario::builtin_default().leg_parameters(), "right leg");
+  same(s, Scenario::builtin_bilateral(), "bilateral.toml");
+}
+
 TEST(ScenarioFiles, PaperTable2TomlHasTheTable2GainsExactly) {
   SCOPED_TRACE(kRegenerate);
   const Scenario s = load_scenario(kDir / "paper_table2.toml");
   const auto g = s.rlc_gains();
-  same(g, presets::paper_table2<double, 2>(), "rlc");
+  auto table2 = presets::paper_table2<double, 2>();
+  table2.max_tracking_error_rad = deg_to_rad(15.0);  // from [safety], not a gain of Table 2
+  same(g, table2, "rlc");
   // Table 2 itself, by hand: Λ = 1, K_p = 10, K_s = 20, N = 20, ψ = 2e-7, Θ = 5, sgn, no bounds.
   EXPECT_EQ(g.lambda, Eigen::Vector2d(1, 1));
   EXPECT_EQ(g.kp, Eigen::Vector2d(10, 10));
@@ -276,6 +295,40 @@ theta = 7.5
   RlcGains<double, 2> g = presets::paper_table2<double, 2>();
   g.theta = 7.5;
   same(s.rlc_gains(), g, "rlc");
+}
+
+// One home for the tracking-error limit: [safety] per joint; every controller's
+// |e_f| guard is its largest value, so the supervisor's per-joint check is never
+// pre-empted by the guard, and the old controller keys are refused by name.
+TEST(ScenarioParse, TrackingErrorLimitHasOneHome) {
+  const std::string head = "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70.0\n";
+  const std::string safety = "[safety]\nmax_tracking_error_rad = [0.125, 0.375]\n";
+  for (const char* pd : {"gains = \"matched\"\n",
+                         "gains = \"explicit\"\nkp = [30.0, 30.0]\n"
+                         "kd = [20.0, 20.0]\n"}) {
+    SCOPED_TRACE(pd);
+    const Scenario s = parse_scenario(head + "[controller.pd]\n" + pd + safety);
+    EXPECT_EQ(s.supervisor_config().max_tracking_error_rad, Eigen::Vector2d(0.125, 0.375));
+    EXPECT_EQ(s.tracking_error_guard_rad(), 0.375);
+    EXPECT_EQ(s.rlc_gains().max_tracking_error_rad, 0.375);
+    EXPECT_EQ(s.pd_gains().max_tracking_error_rad, 0.375);
+    EXPECT_EQ(computed_torque_gains_matching(s.rlc_gains()).max_tracking_error_rad, 0.375);
+  }
+  for (const std::string& table : {std::string("[controller.rlc]\n"),
+                                   std::string("[controller.pd]\ngains = \"explicit\"\n"
+                                               "kp = [30.0, 30.0]\nkd = [20.0, 20.0]\n"),
+                                   std::string("[controller.pd]\ngains = \"matched\"\n")}) {
+    SCOPED_TRACE(table);
+    try {
+      (void)parse_scenario(head + table + "max_tracking_error_rad = 0.5\n");
+      ADD_FAILURE() << "the old key was accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.key_path()).find("max_tracking_error_rad"), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("moved to safety.max_tracking_error_rad"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(ScenarioParse, SegmentOverridesReplaceOnlyTheirField) {

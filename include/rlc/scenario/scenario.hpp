@@ -21,6 +21,7 @@
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/control/gains.hpp"
 #include "rlc/control/presets.hpp"
+#include "rlc/core/leg_side.hpp"
 #include "rlc/core/math.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/control_loop.hpp"
@@ -83,7 +84,20 @@ struct SegmentOverride {
 /// [patient]: segments from Winter's table for height_m and mass_kg
 /// (LegParameters::from_anthropometry), then the overrides, then the passive
 /// terms E and V of eq. (3).
+/// [patient.left] / [patient.right]: one leg of a bilateral patient. A key
+/// left out takes [patient]'s value; `disturbance_scale` multiplies
+/// [disturbance]'s D(φ) on this leg (e.g. 3 on a hemiparetic patient's
+/// affected leg, 1 on the other).
+struct LegSideScenario {
+  std::optional<double> height_m, mass_kg;
+  std::optional<Eigen::Vector2d> stiffness_nm_rad, damping_nms_rad;
+  double disturbance_scale{1};
+};
+
+/// [patient]: one leg, or both when [patient.left] and [patient.right] are
+/// given (a bilateral scenario, Scenario::leg_scenario()).
 struct PatientScenario {
+  std::optional<LegSideScenario> left, right;
   double height_m{1.75};
   double mass_kg{70.0};
   SegmentOverride thigh{}, shank{};
@@ -108,6 +122,12 @@ struct TrajectoryScenario {
 /// [controller]: RLC gains (eq. 19) and the PD baseline. `type` says which one
 /// a single-controller run uses (a name in kControllers, scenario/controllers.hpp);
 /// paper_reproduction runs RLC and PD.
+///
+/// The tracking-error limit has one home, safety.max_tracking_error_rad (per
+/// joint): Scenario::rlc_gains() and pd_gains() set the controllers' own |e_f|
+/// guard to its largest value, so the supervisor's per-joint check acts first
+/// and the guard stops a simulation without a supervisor at the same bound.
+/// The `max_tracking_error_rad` of `rlc` and `pd` here is not read.
 struct ControllerScenario {
   std::string type{"rlc"};
   RlcGains<double, 2> rlc{presets::tuned_default<double>()};
@@ -260,9 +280,16 @@ void relay_config_error(std::initializer_list<FieldRename> renames, F&& f) {
 /// The whole configuration of a run. Builders return the library's parameter
 /// structs; validate() runs every library check plus the scenario's own and
 /// names the offending field by its scenario key path ("patient.mass_kg").
+/// [bilateral]: both legs on one gait clock (only with [patient.left] and
+/// [patient.right]).
+struct BilateralScenario {
+  double right_phase_offset{0.5};  ///< right leg's phase − left leg's, cycles, [0, 1)
+};
+
 struct Scenario {
   std::string description{};
   PatientScenario patient{};
+  BilateralScenario bilateral{};
   TrajectoryScenario trajectory{};
   ControllerScenario controller{};
   DisturbanceScenario disturbance{};
@@ -286,12 +313,58 @@ struct Scenario {
     return s;
   }
 
+  /// Both legs of a hemiparetic patient (the bilateral example): the built-in
+  /// default on the right leg; on the affected left leg 3× the periodic
+  /// disturbance and the segments of a 1.70 m / 65 kg side (asymmetric
+  /// geometry); the right leg half a cycle behind the left.
+  static Scenario builtin_bilateral() {
+    Scenario s = builtin_default();
+    s.description = "Hemiparetic patient, both legs: affected left leg with 3x the disturbance";
+    LegSideScenario left;
+    left.height_m = 1.70;
+    left.mass_kg = 65.0;
+    left.disturbance_scale = 3.0;
+    s.patient.left = left;
+    s.patient.right = LegSideScenario{};
+    return s;
+  }
+
   /// The default scenario with the paper's Table 2 gains exactly.
   static Scenario paper_table2() {
     Scenario s;
     s.description = "Paper Table 2 gains (Wang, Li & Zhang 2023), default scenario otherwise";
     s.controller.rlc = presets::paper_table2<double, 2>();
     return s;
+  }
+
+  /// Both legs given ([patient.left] and [patient.right]).
+  bool is_bilateral() const noexcept {
+    return patient.left.has_value() && patient.right.has_value();
+  }
+
+  /// One leg of a bilateral scenario as a one-leg scenario: [patient] with
+  /// that side's values, everything else (gait, gains, ropes, limits) shared;
+  /// its rope geometry follows its own segment lengths (the laterally
+  /// mirrored frame has the same sagittal anchors). Throws ConfigError when
+  /// the scenario is not bilateral.
+  Scenario leg_scenario(LegSide side) const {
+    if (!is_bilateral())
+      detail::throw_config_error("patient." + std::string(to_string(side)), "missing",
+                                 "not a bilateral scenario ([patient.left] and [patient.right])");
+    Scenario s = *this;
+    const LegSideScenario& o = side == LegSide::kLeft ? *patient.left : *patient.right;
+    if (o.height_m) s.patient.height_m = *o.height_m;
+    if (o.mass_kg) s.patient.mass_kg = *o.mass_kg;
+    if (o.stiffness_nm_rad) s.patient.stiffness_nm_rad = *o.stiffness_nm_rad;
+    if (o.damping_nms_rad) s.patient.damping_nms_rad = *o.damping_nms_rad;
+    s.patient.left.reset();
+    s.patient.right.reset();
+    return s;
+  }
+  /// × D(φ) on that leg (1 for a one-leg scenario).
+  double disturbance_scale(LegSide side) const {
+    const auto& o = side == LegSide::kLeft ? patient.left : patient.right;
+    return o ? o->disturbance_scale : 1.0;
   }
 
   /// Winter segments for the patient, overrides and passive terms applied.
@@ -329,12 +402,23 @@ struct Scenario {
         {hip_series_deg().scaled(k), knee_series_deg().scaled(k)}, trajectory.omega_rad_s);
   }
 
-  RlcGains<double, 2> rlc_gains() const { return controller.rlc; }
+  /// The controllers' |e_f| guard (rad): the largest safety.max_tracking_error_rad.
+  double tracking_error_guard_rad() const { return safety.max_tracking_error_rad.maxCoeff(); }
 
-  /// The PD baseline: pd_gains_matching(rlc) or the explicit gains.
+  /// controller.rlc with the guard from safety.max_tracking_error_rad.
+  RlcGains<double, 2> rlc_gains() const {
+    RlcGains<double, 2> g = controller.rlc;
+    g.max_tracking_error_rad = tracking_error_guard_rad();
+    return g;
+  }
+
+  /// The PD baseline: pd_gains_matching(rlc_gains()) or the explicit gains
+  /// with the guard from safety.max_tracking_error_rad.
   PdGains<double, 2> pd_gains() const {
-    return controller.pd_source == PdGainSource::kMatched ? pd_gains_matching(controller.rlc)
-                                                          : controller.pd;
+    if (controller.pd_source == PdGainSource::kMatched) return pd_gains_matching(rlc_gains());
+    PdGains<double, 2> g = controller.pd;
+    g.max_tracking_error_rad = tracking_error_guard_rad();
+    return g;
   }
 
   ScenarioDisturbance disturbance_model() const {
@@ -458,6 +542,34 @@ struct Scenario {
     fin("patient.shank.inertia_com_kgm2", patient.shank.inertia_com_kgm2);
     const auto leg = leg_parameters();
     detail::relay_config_error({{"", "patient."}}, [&] { leg.validate(); });
+    validate_sides();
+  }
+
+  void validate_sides() const {
+    if (patient.left.has_value() != patient.right.has_value()) {
+      const char* missing = patient.left ? "patient.right" : "patient.left";
+      detail::throw_config_error(missing, "missing",
+                                 "a bilateral scenario needs both [patient.left] and "
+                                 "[patient.right]");
+    }
+    if (!is_bilateral()) return;
+    if (!(bilateral.right_phase_offset >= 0.0 && bilateral.right_phase_offset < 1.0))
+      detail::throw_config_error("bilateral.right_phase_offset", bilateral.right_phase_offset,
+                                 "must lie in [0, 1)");
+    for (const LegSide side : {LegSide::kLeft, LegSide::kRight}) {
+      const std::string name = "patient." + std::string(to_string(side)) + ".";
+      const double k = disturbance_scale(side);
+      if (!(k >= 0.0 && k <= 10.0))
+        detail::throw_config_error(name + "disturbance_scale", k, "must lie in [0, 10]");
+      detail::relay_config_error({{"patient.", name}},
+                                 [&] { leg_scenario(side).validate_leg_only(); });
+    }
+  }
+
+  /// A side's patient values (validate_patient and the plausibility bounds of [patient]).
+  void validate_leg_only() const {
+    validate_patient();
+    validate_plausibility();
   }
 
   void validate_trajectory() const {

@@ -33,6 +33,9 @@ namespace rlc {
 namespace detail::scenario_toml {
 
 inline const std::string kJoints = "2 numbers [hip, knee]";
+inline const std::string kTrackingLimitMoved =
+    "moved to safety.max_tracking_error_rad (one home for the tracking-error limit; the "
+    "controllers' guard is its largest value)";
 
 inline void read_segment(const Table& t, SegmentOverride& s) {
   t.number("mass_kg", s.mass_kg);
@@ -44,7 +47,7 @@ inline void read_segment(const Table& t, SegmentOverride& s) {
 inline void read_patient(const Table& root, Scenario& s) {
   const auto p = root.table(
       "patient", {"height_m", "mass_kg", "gravity_m_s2", "stiffness_nm_rad", "neutral_angle_rad",
-                  "damping_nms_rad", "thigh", "shank", "end_of_range"});
+                  "damping_nms_rad", "thigh", "shank", "end_of_range", "left", "right"});
   if (!p) root.missing("patient", "a [patient] table with height_m and mass_kg");
   auto& d = s.patient;
   p->number_required("height_m", d.height_m, "body height in m, 1.0-2.5");
@@ -56,6 +59,20 @@ inline void read_patient(const Table& root, Scenario& s) {
   for (const auto& [name, seg] : {std::pair{"thigh", &d.thigh}, std::pair{"shank", &d.shank}})
     if (const auto t = p->table(name, {"mass_kg", "length_m", "com_m", "inertia_com_kgm2"}))
       read_segment(*t, *seg);
+  for (const auto& [name, side] : {std::pair{"left", &d.left}, std::pair{"right", &d.right}}) {
+    const auto t = p->table(
+        name, {"height_m", "mass_kg", "stiffness_nm_rad", "damping_nms_rad", "disturbance_scale"});
+    if (!t) continue;
+    LegSideScenario o;
+    double v = 0;
+    if (t->number("height_m", v)) o.height_m = v;
+    if (t->number("mass_kg", v)) o.mass_kg = v;
+    Eigen::Vector2d j;
+    if (t->vector("stiffness_nm_rad", j, kJoints)) o.stiffness_nm_rad = j;
+    if (t->vector("damping_nms_rad", j, kJoints)) o.damping_nms_rad = j;
+    t->number("disturbance_scale", o.disturbance_scale);
+    *side = o;
+  }
   if (const auto e = p->table("end_of_range",
                               {"enabled", "lower_angle_rad", "upper_angle_rad", "lower_gain_nm",
                                "upper_gain_nm", "lower_rate_per_rad", "upper_rate_per_rad"})) {
@@ -150,7 +167,7 @@ inline void read_controller(const Table& root, Scenario& s) {
     r->number("boundary_layer_rad_s", g.boundary_layer_rad_s);
     r->number("guidance", g.guidance);
     r->vector("tau_max_nm", g.tau_max_nm, kJoints);
-    r->number("max_tracking_error_rad", g.max_tracking_error_rad);
+    r->forbid("max_tracking_error_rad", kTrackingLimitMoved);
     r->number("max_dt_s", g.max_dt_s);
     r->boolean("freeze_learning_on_saturation", g.freeze_learning_on_saturation);
     d.rlc = g;
@@ -161,7 +178,8 @@ inline void read_controller(const Table& root, Scenario& s) {
         "gains", d.pd_source,
         {{"matched", PdGainSource::kMatched}, {"explicit", PdGainSource::kExplicit}});
     if (d.pd_source == PdGainSource::kMatched) {
-      for (const auto key : {"kp", "kd", "tau_max_nm", "max_tracking_error_rad", "max_dt_s"})
+      p->forbid("max_tracking_error_rad", kTrackingLimitMoved);
+      for (const auto key : {"kp", "kd", "tau_max_nm", "max_dt_s"})
         p->forbid(key,
                   "only allowed with gains = \"explicit\" (matched gains follow controller.rlc)");
     } else {
@@ -169,7 +187,7 @@ inline void read_controller(const Table& root, Scenario& s) {
       p->vector_required("kp", g.kp, kJoints);
       p->vector_required("kd", g.kd, kJoints);
       p->vector("tau_max_nm", g.tau_max_nm, kJoints);
-      p->number("max_tracking_error_rad", g.max_tracking_error_rad);
+      p->forbid("max_tracking_error_rad", kTrackingLimitMoved);
       p->number("max_dt_s", g.max_dt_s);
       d.pd = g;
     }
@@ -375,6 +393,15 @@ inline void read_simulation(const Table& root, Scenario& s) {
   t->text("output_dir", s.simulation.output_dir);
 }
 
+inline void read_bilateral(const Table& root, Scenario& s) {
+  const auto b = root.table("bilateral", {"right_phase_offset"});
+  if (!b) return;
+  if (!s.is_bilateral())
+    root.fail("bilateral", *root.get("bilateral"),
+              "only with [patient.left] and [patient.right] (a bilateral scenario)");
+  b->number("right_phase_offset", s.bilateral.right_phase_offset);
+}
+
 /// Re-throws a ConfigError of Scenario::validate() ("rlc: <path> = <value>:
 /// <reason>") as a ScenarioError located at <path> (or its nearest ancestor).
 [[noreturn]] inline void relocate(const Context& ctx, const ConfigError& e) {
@@ -405,9 +432,10 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   }
   Scenario s = Scenario::builtin_default();
   s.description.clear();
-  const Table root(ctx, doc, "",
-                   {"format_version", "description", "patient", "trajectory", "controller",
-                    "disturbance", "ropes", "safety", "loop", "transport", "simulation"});
+  const Table root(
+      ctx, doc, "",
+      {"format_version", "description", "patient", "trajectory", "controller", "disturbance",
+       "ropes", "safety", "loop", "transport", "simulation", "bilateral"});
   int version = 0;
   if (!root.integer("format_version", version, 0, std::numeric_limits<int>::max()))
     root.missing("format_version", "format_version = " + std::to_string(kScenarioFormatVersion));
@@ -425,6 +453,7 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   read_loop(root, s);
   read_transport(root, s);
   read_simulation(root, s);
+  read_bilateral(root, s);
   try {
     s.validate();
   } catch (const ConfigError& e) {

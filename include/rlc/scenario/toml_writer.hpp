@@ -161,6 +161,17 @@ inline std::string to_toml(const Scenario& s) {
     if (seg->inertia_com_kgm2)
       w.key("inertia_com_kgm2", toml_float(*seg->inertia_com_kgm2), "about the COM");
   }
+  for (const auto& [name, side] :
+       {std::pair{"patient.left", &p.left}, std::pair{"patient.right", &p.right}}) {
+    if (!side->has_value()) continue;
+    const LegSideScenario& o = **side;
+    w.table(name, "this leg of a bilateral patient; keys left out: [patient]'s");
+    if (o.height_m) w.key("height_m", toml_float(*o.height_m));
+    if (o.mass_kg) w.key("mass_kg", toml_float(*o.mass_kg));
+    if (o.stiffness_nm_rad) w.key("stiffness_nm_rad", toml_array(*o.stiffness_nm_rad));
+    if (o.damping_nms_rad) w.key("damping_nms_rad", toml_array(*o.damping_nms_rad));
+    w.key("disturbance_scale", toml_float(o.disturbance_scale), "x D(phase) on this leg");
+  }
   const auto& e = p.end_of_range;
   w.table("patient.end_of_range", "exponential end-of-range moments (Riener & Edrich 1999)");
   w.key("enabled", e.enabled ? "true" : "false");
@@ -209,7 +220,6 @@ inline std::string to_toml(const Scenario& s) {
   w.key("boundary_layer_rad_s", toml_float(g.boundary_layer_rad_s), "epsilon of sat(e_s/epsilon)");
   w.key("guidance", toml_float(g.guidance), "in [0, 1]");
   w.key("tau_max_nm", toml_array(g.tau_max_nm), "torque limit, N m (inf: none)");
-  w.key("max_tracking_error_rad", toml_float(g.max_tracking_error_rad), "fault above this |e_f|");
   w.key("max_dt_s", toml_float(g.max_dt_s), "longest accepted control period");
   w.key("freeze_learning_on_saturation", g.freeze_learning_on_saturation ? "true" : "false");
   w.table("controller.pd", "tau = -Kp e_f - Kd de_f");
@@ -220,7 +230,6 @@ inline std::string to_toml(const Scenario& s) {
     w.key("kp", toml_array(c.pd.kp), "N m/rad");
     w.key("kd", toml_array(c.pd.kd), "N m s/rad");
     w.key("tau_max_nm", toml_array(c.pd.tau_max_nm));
-    w.key("max_tracking_error_rad", toml_float(c.pd.max_tracking_error_rad));
     w.key("max_dt_s", toml_float(c.pd.max_dt_s));
   }
 
@@ -334,6 +343,11 @@ inline std::string to_toml(const Scenario& s) {
   w.key("cycles", std::to_string(s.simulation.cycles), "gait cycles");
   w.key("dt_s", toml_float(s.simulation.dt_s), "control period = RK4 step");
   w.key("output_dir", toml_string(s.simulation.output_dir));
+  if (s.is_bilateral()) {
+    w.table("bilateral", "both legs on one gait clock; leg 0 left, leg 1 right");
+    w.key("right_phase_offset", toml_float(s.bilateral.right_phase_offset),
+          "right phase - left phase, cycles, [0, 1)");
+  }
   return std::move(w).str();
 }
 

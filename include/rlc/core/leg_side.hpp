@@ -1,0 +1,44 @@
+// Which leg: the index of a leg in the PLC blocks (leg 0 left, leg 1 right in
+// a bilateral loop; a one-leg loop drives leg 0) and its name in scenarios,
+// reports and learned profiles.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace rlc {
+
+enum class LegSide : std::uint8_t {
+  kLeft = 0,   ///< leg 0 of the blocks
+  kRight = 1,  ///< leg 1 of the blocks
+};
+
+[[nodiscard]] constexpr std::string_view to_string(LegSide s) noexcept {
+  switch (s) {
+    case LegSide::kLeft:
+      return "left";
+    case LegSide::kRight:
+      return "right";
+  }
+  return "unknown";
+}
+
+/// Index of the leg in the data blocks (0 or 1).
+[[nodiscard]] constexpr int leg_index(LegSide s) noexcept {
+  return static_cast<int>(s);
+}
+
+/// The other leg.
+[[nodiscard]] constexpr LegSide other(LegSide s) noexcept {
+  return s == LegSide::kLeft ? LegSide::kRight : LegSide::kLeft;
+}
+
+/// The patient id a leg's learned profile is saved under, "<patient>/left" or
+/// "<patient>/right": the side is named in the file, and loading a profile
+/// into the other leg is refused as a patient mismatch (learned_profile.hpp).
+[[nodiscard]] inline std::string leg_profile_id(std::string_view patient_id, LegSide s) {
+  return std::string(patient_id).append("/").append(to_string(s));
+}
+
+}  // namespace rlc
