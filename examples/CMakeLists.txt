@@ -31,6 +31,8 @@ rlc_add_example(rope_tensions SOURCES rope_tensions.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 rlc_add_example(plc_loop SOURCES plc_loop.cpp
                 LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+rlc_add_example(bilateral SOURCES bilateral.cpp
+                LIBS nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 # Your own patient: fits the gait to a motion-capture CSV (CLI11: Debian libcli11-dev).
 find_package(CLI11 CONFIG REQUIRED)
 rlc_add_example(fit_gait SOURCES fit_gait.cpp LIBS CLI11::CLI11 tomlplusplus::tomlplusplus)

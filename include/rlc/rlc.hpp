@@ -17,6 +17,7 @@
 #include "rlc/safety/safety.hpp"
 #include "rlc/sim/sim.hpp"
 #include "rlc/trajectory/trajectory.hpp"
+#include "rlc/transport/s7/bilateral_simulated_plc.hpp"
 #include "rlc/transport/s7/data_block_codec.hpp"
 #include "rlc/transport/s7/simulated_plc.hpp"
 #include "rlc/transport/transport.hpp"

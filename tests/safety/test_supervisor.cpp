@@ -738,7 +738,7 @@ TYPED_TEST(SupervisorTyped, PerPeriodCallsDoNotAllocate) {
 
 TEST(Supervisor, ReasonsHaveDistinctTextAndTheRecordExplainsItself) {
   std::set<std::string> names, texts;
-  for (int r = 0; r <= int(rlc::FaultReason::kDeadlineMiss); ++r) {
+  for (int r = 0; r <= int(rlc::FaultReason::kOtherLegFault); ++r) {
     const auto n = std::string(rlc::to_string(rlc::FaultReason(r)));
     const auto t = std::string(rlc::describe(rlc::FaultReason(r)));
     EXPECT_NE(n, "unknown") << r;
@@ -748,8 +748,8 @@ TEST(Supervisor, ReasonsHaveDistinctTextAndTheRecordExplainsItself) {
     names.insert(n);
     texts.insert(t);
   }
-  EXPECT_EQ(names.size(), std::size_t(rlc::FaultReason::kDeadlineMiss) + 1);
-  EXPECT_EQ(texts.size(), std::size_t(rlc::FaultReason::kDeadlineMiss) + 1);
+  EXPECT_EQ(names.size(), std::size_t(rlc::FaultReason::kOtherLegFault) + 1);
+  EXPECT_EQ(texts.size(), std::size_t(rlc::FaultReason::kOtherLegFault) + 1);
   for (int v = 0; v <= int(rlc::SafetyVerdict::kLatched); ++v)
     EXPECT_NE(rlc::to_string(rlc::SafetyVerdict(v)), "unknown") << v;
   rlc::SafetySupervisor<double, 2> s(rlc::presets::leg_supervisor<double>());

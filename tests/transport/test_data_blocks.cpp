@@ -3,6 +3,8 @@
 
 #include "alloc_counter.hpp"
 
+#include "doc_table.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -269,42 +271,7 @@ TEST(BlockLayout, StandardDbAlignmentRules) {
 
 // --- the documentation table is the code's table ---------------------------
 
-struct DocRow {
-  std::size_t offset;
-  std::string name, type, unit;
-};
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t`");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t`");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<DocRow> doc_table(const std::string& marker) {
-  std::ifstream in(std::string(RLC_DOCS_DIR) + "/s7-data-blocks.md");
-  EXPECT_TRUE(in.good()) << "cannot open docs/s7-data-blocks.md";
-  std::string line;
-  while (std::getline(in, line) && line.find(marker) == std::string::npos) {
-  }
-  std::vector<DocRow> rows;
-  int row = 0;
-  while (std::getline(in, line) && !line.empty() && line[0] == '|') {
-    if (row++ < 2) continue;  // header and alignment rows
-    std::vector<std::string> cells;
-    std::stringstream ss(line.substr(1));
-    std::string cell;
-    while (std::getline(ss, cell, '|')) cells.push_back(trim(cell));
-    if (cells.size() < 4) {
-      ADD_FAILURE() << "bad table row: " << line;
-      continue;
-    }
-    const auto dot = cells[0].find('.');
-    EXPECT_EQ(cells[0].substr(dot + 1), "0") << "byte-aligned offsets end in .0: " << line;
-    rows.push_back({std::stoul(cells[0].substr(0, dot)), cells[1], cells[2], cells[3]});
-  }
-  return rows;
-}
+using rlc::test::doc_table;
 
 std::string type_text(const rlc::BlockField& f) {
   const std::string t(rlc::s7_type_name(f.type));

@@ -52,6 +52,8 @@
 #include "rlc/control/joint_controller.hpp"
 #include "rlc/control/types.hpp"
 #include "rlc/core/validation.hpp"
+#include "rlc/loop/leg_channel.hpp"
+#include "rlc/loop/loop_report.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
 #include "rlc/trajectory/speed_ramp.hpp"
@@ -69,87 +71,6 @@
 #include <type_traits>
 
 namespace rlc {
-
-/// Outcome of one step(); the first failure of the period wins.
-enum class LoopStatus : std::uint8_t {
-  kOk = 0,
-  kFeedbackFault,       ///< the loop's basic check failed (see LoopReport::feedback_check)
-  kSupervisorFeedback,  ///< supervisor.on_feedback chose the safe output
-  kControllerFault,     ///< controller status is a fault (is_fault)
-  kTensionFault,        ///< A′ not computable, solver failure or tensions out of bounds
-  kSupervisorCommand,   ///< supervisor.on_command chose the safe output
-  kWriteFailed,         ///< write_command did not return kOk (the output may not have arrived)
-  /// The gait clock (or the speed ramp) refused to advance: time stood still
-  /// for the next period (LoopReport::clock_status). Not reachable with a
-  /// validated dt before 2^53 gait cycles.
-  kClockFault,
-};
-
-[[nodiscard]] constexpr std::string_view to_string(LoopStatus s) noexcept {
-  switch (s) {
-    case LoopStatus::kOk:
-      return "ok";
-    case LoopStatus::kFeedbackFault:
-      return "feedback_fault";
-    case LoopStatus::kSupervisorFeedback:
-      return "supervisor_feedback";
-    case LoopStatus::kControllerFault:
-      return "controller_fault";
-    case LoopStatus::kTensionFault:
-      return "tension_fault";
-    case LoopStatus::kSupervisorCommand:
-      return "supervisor_command";
-    case LoopStatus::kWriteFailed:
-      return "write_failed";
-    case LoopStatus::kClockFault:
-      return "clock_fault";
-  }
-  return "unknown";
-}
-
-/// What happened in one period. Joint order [hip, knee]; leg 0.
-template <typename Scalar>
-struct LoopReport {
-  using Joints = Eigen::Matrix<Scalar, kJointsPerLeg, 1>;
-  using Ropes = Eigen::Matrix<Scalar, kRopesPerLeg, 1>;
-  using Duration = std::chrono::nanoseconds;
-
-  LoopStatus status{LoopStatus::kOk};
-  bool safe_output{false};  ///< the tensions written are the safe output (all T_min)
-  TransportStatus read_status{TransportStatus::kOk};
-  TransportStatus write_status{TransportStatus::kOk};
-  FeedbackCheck feedback_check{FeedbackCheck::kOk};
-  bool controller_ran{false};
-  ControlStatus control_status{ControlStatus::kOk};
-  TensionStatus tension_status{TensionStatus::kInvalidInput};
-  std::uint16_t supervisor_reason{0};  ///< first non-zero SupervisorDecision::reason (0 = none)
-  bool learning_frozen{false};         ///< a supervisor decision froze learning this period
-  ClockStatus clock_status{ClockStatus::kOk};  ///< speed ramp, then clock advance
-
-  Ropes tension_n{Ropes::Zero()};             ///< tensions written (N)
-  Joints torque_nm{Joints::Zero()};           ///< controller torque τ (zero if it did not run)
-  Joints achieved_torque_nm{Joints::Zero()};  ///< A′(θ) T of the tensions written
-  Scalar tension_residual_nm{0};              ///< ‖A′T − τ‖ of the solve
-  Joints position_rad{Joints::Zero()};        ///< measured θ (the block's, even if stale)
-  Joints velocity_rad_s{Joints::Zero()};
-  Joints e_f_rad{Joints::Zero()};  ///< controller's θ − θ_e (zero if it did not run)
-  Joints desired_position_rad{Joints::Zero()};  ///< θ_d of the controller's reference this period
-
-  std::uint64_t period{0};        ///< index of this step (0-based)
-  std::int64_t cycle{0};          ///< gait cycle at the start of the period
-  Scalar phase{0};                ///< gait phase at the start of the period
-  Scalar time_s{0};               ///< gait clock time at the start of the period
-  std::int32_t sequence{0};       ///< sequence of the command written
-  std::int32_t sequence_echo{0};  ///< sequence echo of the feedback used
-
-  Duration read_time{0};   ///< in read_feedback
-  Duration write_time{0};  ///< in write_command
-  Duration step_time{0};   ///< whole step()
-  /// Round trip to the PLC this period: read + write.
-  Duration round_trip() const noexcept { return read_time + write_time; }
-  /// The loop's own work: step − read − write.
-  Duration compute_time() const noexcept { return step_time - read_time - write_time; }
-};
 
 template <typename Scalar>
 struct ControlLoopConfig {
@@ -216,13 +137,10 @@ class ControlLoop {
   ControlLoop(Controller& controller, const TensionSolver& solver, Transport& transport,
               const Geometry& geometry, const Config& config = Config{},
               Supervisor supervisor = Supervisor{})
-      : controller_(controller),
-        solver_(solver),
-        transport_(transport),
-        geometry_(validated(geometry)),
-        cfg_(validated(config)),
-        limits_(limits_of(solver, config)),
-        supervisor_(std::move(supervisor)),
+      : transport_(transport),
+        cfg_(validated(geometry, config)),
+        channel_(controller, solver, geometry, limits_of(solver, config), config.safe_on_infeasible,
+                 std::move(supervisor), 0),
         clock_(Scalar(controller.trajectory().omega_rad_s()), config.speed_factor,
                config.max_speed_factor),
         speed_ramp_(config.max_speed_change_per_s, config.speed_factor) {
@@ -248,112 +166,24 @@ class ControlLoop {
     r.phase = clock_.phase();
     r.time_s = clock_.elapsed_s();
 
-    // 1–2. Feedback and the loop's basic checks.
+    // 1. Feedback.
     r.read_status = transport_.read_feedback(scratch_, read_deadline);
     const auto t1 = TransportClock::now();
     r.read_time = t1 - t0;
     if (r.read_status == TransportStatus::kOk) feedback_ = scratch_;
-    r.feedback_check = check_feedback(r.read_status);
-    const auto& leg = feedback_.leg[0];
-    r.position_rad = leg.joint_angle_rad;
-    r.velocity_rad_s = leg.joint_velocity_rad_s;
-    r.sequence_echo = feedback_.sequence_echo;
-    if (r.feedback_check != FeedbackCheck::kOk) fail(r, LoopStatus::kFeedbackFault);
 
-    // 3. Supervisor on the feedback.
-    FeedbackReview<Scalar> fr;
-    fr.period = period_;
-    fr.transport = r.read_status;
-    fr.check = r.feedback_check;
-    fr.block = &feedback_;
-    fr.sequence_sent = sequence_;
-    fr.first_period = !written_;
-    fr.time_s = r.time_s;
-    fr.phase = r.phase;
-    fr.speed_factor = clock_.speed_factor();
-    fr.dt_s = cfg_.dt_s;
-    fr.position_rad = r.position_rad;
-    fr.velocity_rad_s = r.velocity_rad_s;
-    // The reference, evaluated once: the supervisor's tracking check and the controller share it.
-    const auto in =
-        control_input<Scalar, kJointsPerLeg>(clock_, r.position_rad, r.velocity_rad_s, cfg_.dt_s);
-    const auto desired = controller_.trajectory().at_phase(in.phase, in.speed_factor);
-    r.desired_position_rad = desired.position;
-    if (fr.position_rad.allFinite()) fr.desired_position_rad = desired.position;
-    const SupervisorDecision fd = supervisor_.on_feedback(fr);
-    apply(fd, r);
-    std::uint32_t fault_bits = fd.command_fault_bits;
-    r.supervisor_reason = fd.reason;
-    if (fd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorFeedback);
-
-    // 4–5. Controller and tensions (only on good feedback).
-    Structure a = Structure::Zero();
-    bool have_a = false;
-    if (!r.safe_output) {
-      const auto out = controller_.update(in, desired);
-      r.controller_ran = true;
-      r.control_status = out.status;
-      if (is_fault(out.status)) {
-        fail(r, LoopStatus::kControllerFault);
-      } else {
-        r.torque_nm = out.torque_nm;
-        r.e_f_rad = out.e_f_rad;
-        RopeState<Scalar, kRopesPerLeg> ropes;
-        have_a = evaluate_ropes(geometry_, r.position_rad, ropes) == RopeKinematicsStatus::kOk;
-        a = ropes.structure;
-        if (!have_a) {
-          fail(r, LoopStatus::kTensionFault);
-        } else {
-          const auto res = solver_.solve(a, r.torque_nm);
-          r.tension_status = res.status;
-          r.tension_residual_nm = res.residual_nm;
-          const bool usable =
-              res.exact() || (res.status == TensionStatus::kInfeasible && !cfg_.safe_on_infeasible);
-          if (usable && within_limits(res.tensions_n)) {
-            r.tension_n = res.tensions_n;
-          } else {
-            fail(r, LoopStatus::kTensionFault);
-          }
-        }
-      }
-    } else if (r.position_rad.allFinite()) {
-      // Last known posture: A′ for the achieved-torque diagnostic only.
-      RopeState<Scalar, kRopesPerLeg> ropes;
-      have_a = evaluate_ropes(geometry_, r.position_rad, ropes) == RopeKinematicsStatus::kOk;
-      a = ropes.structure;
-    }
-
-    // 6. Supervisor on the command.
+    // 2–6. The leg: checks, supervisor, controller, tensions, supervisor.
     const std::int32_t next_sequence =
         static_cast<std::int32_t>(static_cast<std::uint32_t>(sequence_) + 1u);
-    if (r.safe_output) r.tension_n = limits_.min_n;
-    CommandReview<Scalar> cr;
-    cr.period = period_;
-    cr.safe_output = r.safe_output;
-    cr.control = r.control_status;
-    cr.tension = r.tension_status;
-    cr.torque_nm = r.torque_nm;
-    cr.achieved_torque_nm = have_a ? Joints(a * r.tension_n) : Joints::Zero();
-    cr.tension_n = r.tension_n;
-    cr.position_rad = r.position_rad;
-    cr.velocity_rad_s = r.velocity_rad_s;
-    cr.e_f_rad = r.e_f_rad;
-    cr.sequence = next_sequence;
-    cr.time_s = r.time_s;
-    cr.phase = r.phase;
-    const SupervisorDecision cd = supervisor_.on_command(cr);
-    fault_bits |= cd.command_fault_bits;
-    if (r.supervisor_reason == 0) r.supervisor_reason = cd.reason;
-    apply(cd, r);
-    if (cd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorCommand);
-    if (r.safe_output) r.tension_n = limits_.min_n;
-    r.achieved_torque_nm = have_a ? Joints(a * r.tension_n) : Joints::Zero();
+    channel_.review_feedback(context(r.read_status), r);
+    channel_.control(r);
+    channel_.review_command(period_, next_sequence, r);
 
     // 7. Command.
     command_.mode = PlcMode::kTorque;
     command_.sequence = next_sequence;
     command_.leg_enable_mask = 1u;
-    command_.fault_bits = fault_bits;
+    command_.fault_bits = channel_.fault_bits();
     command_.tension_n[0] = r.tension_n;
     command_.tension_n[1].setZero();
     const auto t2 = TransportClock::now();
@@ -366,10 +196,7 @@ class ControlLoop {
     if (r.write_status != TransportStatus::kOk && r.status == LoopStatus::kOk)
       r.status = LoopStatus::kWriteFailed;
     // Command heartbeat: its verdict shows in the next on_feedback; a freeze applies now.
-    if constexpr (requires {
-                    { supervisor_.on_write(r.write_status) } -> std::same_as<SupervisorDecision>;
-                  })
-      apply(supervisor_.on_write(r.write_status), r);
+    channel_.on_write(r.write_status, r);
 
     // 8. Time passes.
     if (const ClockStatus cs = clock_.advance(cfg_.dt_s); cs != ClockStatus::kOk) {
@@ -401,25 +228,22 @@ class ControlLoop {
   /// speed at once — prefer set_target_speed).
   GaitPhaseClock<Scalar>& clock() noexcept { return clock_; }
   const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_; }
-  Supervisor& supervisor() noexcept { return supervisor_; }
-  const Supervisor& supervisor() const noexcept { return supervisor_; }
-  Controller& controller() noexcept { return controller_; }
+  Supervisor& supervisor() noexcept { return channel_.supervisor(); }
+  const Supervisor& supervisor() const noexcept { return channel_.supervisor(); }
+  Controller& controller() noexcept { return channel_.controller(); }
   Transport& transport() noexcept { return transport_; }
   const Config& config() const noexcept { return cfg_; }
-  const Geometry& geometry() const noexcept { return geometry_; }
+  const Geometry& geometry() const noexcept { return channel_.geometry(); }
   /// Tension limits in force: the safe output is limits().min_n.
-  const Limits& limits() const noexcept { return limits_; }
+  const Limits& limits() const noexcept { return channel_.limits(); }
   /// Last good feedback block and the last command written.
   const BasicFeedbackBlock<Scalar>& feedback() const noexcept { return feedback_; }
   const BasicCommandBlock<Scalar>& command() const noexcept { return command_; }
   std::uint64_t periods() const noexcept { return period_; }
 
  private:
-  static const Geometry& validated(const Geometry& g) {
+  static const Config& validated(const Geometry& g, const Config& c) {
     g.validate();
-    return g;
-  }
-  static const Config& validated(const Config& c) {
     c.validate();
     return c;
   }
@@ -433,50 +257,22 @@ class ControlLoop {
     return l;
   }
 
-  FeedbackCheck check_feedback(TransportStatus read) const noexcept {
-    if (read != TransportStatus::kOk) return FeedbackCheck::kTransportError;
-    if (written_) {
-      const std::uint32_t lag = static_cast<std::uint32_t>(sequence_) -
-                                static_cast<std::uint32_t>(feedback_.sequence_echo);
-      if (lag > static_cast<std::uint32_t>(cfg_.max_sequence_lag)) return FeedbackCheck::kStale;
-    }
-    if ((feedback_.leg_valid_mask & 1u) == 0) return FeedbackCheck::kLegInvalid;
-    constexpr std::uint16_t kFaultStatus =
-        plc_status::kEmergencyStop | plc_status::kFault | plc_status::kWatchdogExpired;
-    if ((feedback_.status_word & kFaultStatus) != 0 || feedback_.fault_bits != 0)
-      return FeedbackCheck::kPlcFault;
-    const auto& leg = feedback_.leg[0];
-    if (!(leg.joint_angle_rad.allFinite() && leg.joint_velocity_rad_s.allFinite()))
-      return FeedbackCheck::kNonFinite;
-    return FeedbackCheck::kOk;
+  PeriodContext<Scalar> context(TransportStatus read) const noexcept {
+    PeriodContext<Scalar> p;
+    p.period = period_;
+    p.read_status = read;
+    p.block = &feedback_;
+    p.sequence_sent = sequence_;
+    p.written = written_;
+    p.max_sequence_lag = cfg_.max_sequence_lag;
+    p.input =
+        control_input<Scalar, kJointsPerLeg>(clock_, Joints::Zero(), Joints::Zero(), cfg_.dt_s);
+    return p;
   }
 
-  bool within_limits(const Ropes& t) const noexcept {
-    for (int i = 0; i < kRopesPerLeg; ++i)
-      if (!(t[i] >= limits_.min_n[i] && t[i] <= limits_.max_n[i])) return false;
-    return true;
-  }
-
-  /// The loop applies what the supervisor decided about learning (one way:
-  /// the supervisor never touches the controller).
-  void apply(const SupervisorDecision& d, Report& r) noexcept {
-    if (!d.freeze_learning) return;
-    controller_.set_learning_frozen(true);
-    r.learning_frozen = true;
-  }
-
-  static void fail(Report& r, LoopStatus why) noexcept {
-    if (r.status == LoopStatus::kOk) r.status = why;
-    r.safe_output = true;
-  }
-
-  Controller& controller_;
-  const TensionSolver& solver_;
   Transport& transport_;
-  Geometry geometry_;
   Config cfg_;
-  Limits limits_;
-  Supervisor supervisor_;
+  LegChannel<Controller, TensionSolver, Supervisor> channel_;
   GaitPhaseClock<Scalar> clock_;
   GaitSpeedRamp<Scalar> speed_ramp_;
   bool ramping_{false};

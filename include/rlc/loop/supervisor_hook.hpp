@@ -123,6 +123,9 @@ struct CommandReview {
   /// True when the loop (its checks, the controller, the solver or on_feedback)
   /// has already chosen the safe output for this period.
   bool safe_output{false};
+  /// The loop skipped the controller although on_feedback allowed it (a
+  /// bilateral loop whose other leg failed): nothing of the controller's to check.
+  bool controller_skipped{false};
   ControlStatus control{ControlStatus::kOk};            ///< controller status (if it ran)
   TensionStatus tension{TensionStatus::kInvalidInput};  ///< solver status (if it ran)
   Joints torque_nm{Joints::Zero()};                     ///< controller torque τ requested

@@ -32,6 +32,7 @@ enum class FaultReason : std::uint8_t {
   kTensionInfeasible,  ///< τ not realisable within the bounds for too many periods
   kExternalStop,       ///< trip() called (operator stop button, higher-level logic)
   kDeadlineMiss,       ///< the control period missed its deadline more often than the budget
+  kOtherLegFault,      ///< bilateral: the other leg's supervisor latched a fault (detail: its leg)
 };
 
 [[nodiscard]] constexpr std::string_view to_string(FaultReason r) noexcept {
@@ -72,6 +73,8 @@ enum class FaultReason : std::uint8_t {
       return "external_stop";
     case FaultReason::kDeadlineMiss:
       return "deadline_miss";
+    case FaultReason::kOtherLegFault:
+      return "other_leg_fault";
   }
   return "unknown";
 }
@@ -115,6 +118,8 @@ enum class FaultReason : std::uint8_t {
       return "external stop requested";
     case FaultReason::kDeadlineMiss:
       return "control period missed its deadline too often (real-time budget)";
+    case FaultReason::kOtherLegFault:
+      return "the other leg faulted (both legs stop together)";
   }
   return "unknown";
 }

@@ -148,7 +148,7 @@ class LoopSafetySupervisor {
       first_sequence_ = c.sequence;
       have_first_sequence_ = true;
     }
-    if (!controller_runs_ || core_.faulted())
+    if (!controller_runs_ || c.controller_skipped || core_.faulted())
       return decide(core_.faulted() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed);
     SafetyVerdict v = SafetyVerdict::kProceed;
     if (is_fault(c.control)) v = core_.trip(FaultReason::kControllerFault, int(c.control));
@@ -170,6 +170,13 @@ class LoopSafetySupervisor {
   /// Latches `reason` (e.g. kDeadlineMiss from the session's pacing) with a detail code.
   [[nodiscard]] SafetyVerdict trip(FaultReason reason, int detail_code) noexcept {
     return core_.trip(reason, detail_code);
+  }
+
+  /// Bilateral loop: the other leg's supervisor latched a fault; latch here
+  /// too (kOtherLegFault, detail = that leg), so both legs stay safe until a
+  /// fault reset of both.
+  [[nodiscard]] SafetyVerdict on_other_leg_fault(int leg) noexcept {
+    return core_.trip(FaultReason::kOtherLegFault, leg);
   }
 
   /// Hold: answer kSafeOutput (every rope at T_min, controller skipped, no

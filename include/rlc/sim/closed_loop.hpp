@@ -153,10 +153,10 @@ void run_closed_loop(Plant& plant, const GaitPhaseClock<Scalar>& clock, Controll
     const Vector2 e = q - desired.position, de = dq - desired.velocity;
     auto& m = result.cycles[c];
     metrics.add(m, e, de, out.torque_nm);
-    const PeriodStep stepped = actuate(
-        SimulationSample<Scalar>{clock.elapsed_s(), phase, clock.cycle(), desired.position,
-                                 desired.velocity, q, dq, out.torque_nm, out.status},
-        out);
+    const PeriodStep stepped =
+        actuate(SimulationSample<Scalar>{clock.elapsed_s(), phase, clock.cycle(), desired.position,
+                                         desired.velocity, q, dq, out.torque_nm, out.status},
+                out);
     if (!stepped.clock_ok) break;
     ++result.periods;
 

@@ -72,6 +72,22 @@ class GaitPhaseClock {
   }
   /// Completed gait cycles since start or reset.
   std::int64_t cycle() const noexcept { return cycle_; }
+
+  /// Phase of a leg that runs `offset` cycles ahead (e.g. 0.5: the other leg
+  /// half a cycle later in the gait), φ + offset wrapped into [0, 1). Added in
+  /// the clock's fixed point, so a dyadic offset (0.5, 0.25) is exact:
+  /// phase_at_offset(0.5) == φ + 0.5 or φ − 0.5 bit for bit. offset in [0, 1).
+  Scalar phase_at_offset(Scalar offset) const noexcept {
+    constexpr int digits =
+        std::numeric_limits<Scalar>::digits < 64 ? std::numeric_limits<Scalar>::digits : 64;
+    const std::uint64_t top = (fraction_ + offset_fraction(offset)) >> (64 - digits);
+    return std::ldexp(static_cast<Scalar>(top), -digits);
+  }
+  /// Completed cycles of that leg: cycle(), plus one once φ + offset has wrapped.
+  std::int64_t cycle_at_offset(Scalar offset) const noexcept {
+    const std::uint64_t f = offset_fraction(offset);
+    return cycle_ + (fraction_ + f < fraction_ ? 1 : 0);
+  }
   /// Elapsed time since start or reset (s), one rounding from the exact count.
   Scalar elapsed_s() const noexcept {
     return static_cast<Scalar>(static_cast<double>(elapsed_ns_) / 1e9);
@@ -125,6 +141,10 @@ class GaitPhaseClock {
   }
 
  private:
+  static std::uint64_t offset_fraction(Scalar offset) noexcept {
+    return static_cast<std::uint64_t>(std::ldexp(static_cast<double>(wrap_phase(offset)), 64));
+  }
+
   // The rate in double from the Scalar values as given (exact conversions),
   // so a float clock's phase is not limited by float's rounding of the rate.
   void update_rate() noexcept {
