@@ -294,6 +294,7 @@ theta = 7.5
                                     "preset.toml");
   RlcGains<double, 2> g = presets::paper_table2<double, 2>();
   g.theta = 7.5;
+  g.max_tracking_error_rad = deg_to_rad(15.0);  // the guard follows [safety] (15° default)
   same(s.rlc_gains(), g, "rlc");
 }
 
@@ -307,17 +308,19 @@ TEST(ScenarioParse, TrackingErrorLimitHasOneHome) {
                          "gains = \"explicit\"\nkp = [30.0, 30.0]\n"
                          "kd = [20.0, 20.0]\n"}) {
     SCOPED_TRACE(pd);
-    const Scenario s = parse_scenario(head + "[controller.pd]\n" + pd + safety);
+    const Scenario s =
+        parse_scenario(head + "[controller]\ntype = \"pd\"\n[controller.pd]\n" + pd + safety);
     EXPECT_EQ(s.supervisor_config().max_tracking_error_rad, Eigen::Vector2d(0.125, 0.375));
     EXPECT_EQ(s.tracking_error_guard_rad(), 0.375);
     EXPECT_EQ(s.rlc_gains().max_tracking_error_rad, 0.375);
     EXPECT_EQ(s.pd_gains().max_tracking_error_rad, 0.375);
     EXPECT_EQ(computed_torque_gains_matching(s.rlc_gains()).max_tracking_error_rad, 0.375);
   }
-  for (const std::string& table : {std::string("[controller.rlc]\n"),
-                                   std::string("[controller.pd]\ngains = \"explicit\"\n"
-                                               "kp = [30.0, 30.0]\nkd = [20.0, 20.0]\n"),
-                                   std::string("[controller.pd]\ngains = \"matched\"\n")}) {
+  const std::string type = "[controller]\ntype = \"rlc\"\n";
+  for (const std::string& table : {type + "[controller.rlc]\n",
+                                   type + "[controller.pd]\ngains = \"explicit\"\n"
+                                          "kp = [30.0, 30.0]\nkd = [20.0, 20.0]\n",
+                                   type + "[controller.pd]\ngains = \"matched\"\n"}) {
     SCOPED_TRACE(table);
     try {
       (void)parse_scenario(head + table + "max_tracking_error_rad = 0.5\n");

@@ -46,3 +46,16 @@ if(TARGET plc_loop)
     RLC_PLC_LOOP_EXE="$<TARGET_FILE:plc_loop>"
     RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
 endif()
+
+# Both legs over TCP (labels virtual_robot and bilateral): the two-leg robot.
+if(TARGET rlc::scenario)
+  rlc_add_test(test_bilateral_over_tcp SOURCES test_bilateral_over_tcp.cpp
+               LABELS virtual_robot bilateral LIBS rlc::s7 rlc::scenario
+               PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+  add_dependencies(test_bilateral_over_tcp rlc_virtual_robot)
+  target_compile_definitions(test_bilateral_over_tcp PRIVATE
+    RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
+    RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
+    RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>")
+  target_compile_options(test_bilateral_over_tcp PRIVATE -O2)
+endif()

@@ -3,7 +3,7 @@
 //
 //   rlc_virtual_robot --port P [--host 127.0.0.1] [--command-db 100] [--feedback-db 101]
 //                     [--max-periods N] [--realtime] [--idle-timeout-s S]
-//                     [--freeze-feedback-after N] [--at-rest]
+//                     [--freeze-feedback-after N] [--at-rest] [--bilateral]
 //
 // Design (why two processes): the S7 server is the node-snap7 test server
 // (tests/transport/snap7_server/server.js), i.e. real Snap7 server code, not a
@@ -38,10 +38,13 @@
 // (a patient at rest before a session) instead of on the gait.
 // --freeze-feedback-after N: after N plant periods the feedback bytes stop
 // changing (SimulatedPlc::freeze_feedback: a frozen PLC; the plant still moves).
+// --bilateral: both legs (BilateralSimulatedPlc): leg 0 left on the gait at
+// phase 0, leg 1 right at phase 0.5, the default patient on both.
 #include <rlc/control/presets.hpp>
 #include <rlc/model/leg_model.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 #include <rlc/transport/s7/big_endian.hpp>
+#include <rlc/transport/s7/bilateral_simulated_plc.hpp>
 #include <rlc/transport/s7/data_block_codec.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
 #include <rlc/transport/s7/simulated_plc.hpp>
@@ -73,6 +76,7 @@ struct Options {
   double idle_timeout_s{10.0};
   long long freeze_after{-1};
   bool at_rest{false};
+  bool bilateral{false};
 };
 
 [[noreturn]] void usage_error(const std::string& why) {
@@ -120,6 +124,8 @@ Options parse(int argc, char** argv) {
       o.realtime = true;
     } else if (a == "--at-rest") {
       o.at_rest = true;
+    } else if (a == "--bilateral") {
+      o.bilateral = true;
     } else {
       usage_error("unknown option '" + std::string(a) + "'");
     }
@@ -131,11 +137,12 @@ Options parse(int argc, char** argv) {
 /// The default scenario's plant, started on the gait at phase 0 with its
 /// velocity (as the in-process loop tests start it), or at rest (`at_rest`:
 /// as a session's stub PLC starts it, rlc/scenario/session.hpp).
-rlc::SimulatedPlcConfig<double> default_plant(bool at_rest) {
+rlc::SimulatedPlcConfig<double> default_plant(bool at_rest, double phase = 0.0) {
   const auto gait = rlc::presets::paper_gait<double>();
   rlc::SimulatedPlcConfig<double> c;
   c.omega_rad_s = gait.omega_rad_s();
-  const auto start = gait.at_phase(0.0, 1.0);
+  c.start_phase = phase;
+  const auto start = gait.at_phase(phase, 1.0);
   c.initial_position_rad = start.position;
   c.initial_velocity_rad_s = at_rest ? Eigen::Vector2d::Zero() : Eigen::Vector2d(start.velocity);
   return c;
@@ -146,6 +153,25 @@ rlc::SimulatedPlcConfig<double> default_plant(bool at_rest) {
                o.host.c_str(), o.port, what, db, std::string(rlc::to_string(s)).c_str());
   std::exit(1);
 }
+
+// What the loop below needs of the one- and the two-leg stub PLC.
+void freeze(rlc::SimulatedPlc<double>& p) {
+  p.freeze_feedback(true);
+}
+void freeze(rlc::BilateralSimulatedPlc<double>& p) {
+  p.left().freeze_feedback(true);
+  p.right().freeze_feedback(true);
+}
+bool finite(const rlc::SimulatedPlc<double>& p) {
+  return p.state().allFinite();
+}
+bool finite(const rlc::BilateralSimulatedPlc<double>& p) {
+  return p.left().state().allFinite() && p.right().state().allFinite();
+}
+
+/// Serves `plc` through the server until the end of the run (the exit code).
+template <class Plc>
+int serve(const Options& o, rlc::S7Client& client, Plc& plc);
 
 }  // namespace
 
@@ -167,10 +193,23 @@ int main(int argc, char** argv) {
                  o.host.c_str(), o.port, std::string(rlc::to_string(s)).c_str());
     return 1;
   }
+  if (o.bilateral) {
+    rlc::BilateralSimulatedPlc<double> plc(default_plant(o.at_rest), {},
+                                           default_plant(o.at_rest, 0.5), {});
+    return serve(o, client, plc);
+  }
+  rlc::SimulatedPlc<double> plc(default_plant(o.at_rest));
+  return serve(o, client, plc);
+}
+
+namespace {
+
+template <class Plc>
+int serve(const Options& o, rlc::S7Client& client, Plc& plc) {
+  using namespace std::chrono_literals;
+  using Clock = rlc::TransportClock;
   const auto cmd_db = static_cast<std::uint16_t>(o.command_db);
   const auto fb_db = static_cast<std::uint16_t>(o.feedback_db);
-
-  rlc::SimulatedPlc<double> plc(default_plant(o.at_rest));
   if (const auto s = client.write_db(fb_db, 0, plc.feedback_bytes(), Clock::now() + 1s);
       s != rlc::TransportStatus::kOk)
     gone(o, "write", o.feedback_db, s);
@@ -217,14 +256,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "rlc_virtual_robot: plant refused command %d\n", sequence);
       return 1;
     }
-    if (o.freeze_after >= 0 && periods >= o.freeze_after) plc.freeze_feedback(true);
+    if (o.freeze_after >= 0 && periods >= o.freeze_after) freeze(plc);
     // A diverged plant keeps its last good feedback bytes (read_feedback
     // still kOk), so divergence is checked on the state itself.
     const auto fs = plc.read_feedback(feedback, Clock::now());
-    if (fs != rlc::TransportStatus::kOk || !plc.state().allFinite()) {
+    if (fs != rlc::TransportStatus::kOk || !finite(plc)) {
       std::fprintf(stderr, "rlc_virtual_robot: plant failed at period %lld (%s, state %s)\n",
                    periods, std::string(rlc::to_string(fs)).c_str(),
-                   plc.state().allFinite() ? "finite" : "diverged");
+                   finite(plc) ? "finite" : "diverged");
       return 1;
     }
     if (const auto s = client.write_db(fb_db, 0, plc.feedback_bytes(), Clock::now() + 1s);
@@ -234,3 +273,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace

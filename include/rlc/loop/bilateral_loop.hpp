@@ -31,10 +31,10 @@
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/leg_channel.hpp"
+#include "rlc/loop/loop_clock.hpp"
 #include "rlc/loop/loop_report.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
-#include "rlc/trajectory/speed_ramp.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
 #include "rlc/transport/status.hpp"
@@ -116,20 +116,18 @@ class BilateralControlLoop {
         left_(relayed("bilateral.left.",
                       [&] {
                         return Left(left, solvers.left, geometry[0],
-                                    limits_of(solvers.left, config), config.safe_on_infeasible,
-                                    std::move(supervisors[0]), kLeftLeg);
+                                    solver_limits(solvers.left, config.tension_limits),
+                                    config.safe_on_infeasible, std::move(supervisors[0]), kLeftLeg);
                       })),
         right_(relayed("bilateral.right.",
                        [&] {
                          return Right(right, solvers.right, geometry[1],
-                                      limits_of(solvers.right, config), config.safe_on_infeasible,
-                                      std::move(supervisors[1]), kRightLeg);
+                                      solver_limits(solvers.right, config.tension_limits),
+                                      config.safe_on_infeasible, std::move(supervisors[1]),
+                                      kRightLeg);
                        })),
         clock_(Scalar(left.trajectory().omega_rad_s()), config.speed_factor,
-               config.max_speed_factor),
-        speed_ramp_(config.max_speed_change_per_s, config.speed_factor) {
-    clock_.reset(cfg_.start_phase);
-  }
+               config.max_speed_factor, config.max_speed_change_per_s, config.start_phase) {}
 
   [[nodiscard]] Report step() noexcept {
     const auto now = TransportClock::now();
@@ -139,19 +137,16 @@ class BilateralControlLoop {
   [[nodiscard]] Report step(Deadline read_deadline, Deadline write_deadline) noexcept {
     const auto t0 = TransportClock::now();
     Report b;
-    ClockStatus ramp_status = ClockStatus::kOk;
-    if (ramping_) {
-      ramp_status = speed_ramp_.advance(clock_, cfg_.dt_s);
-      ramping_ = !speed_ramp_.settled(clock_);
-    }
+    const ClockStatus ramp_status = clock_.begin_period(cfg_.dt_s);
+    const GaitPhaseClock<Scalar>& clock = clock_.clock();
     const std::array<Scalar, kMaxLegs> offset{Scalar(0), cfg_.right_phase_offset};
     for (int i = 0; i < kMaxLegs; ++i) {
       auto& r = b.leg[std::size_t(i)];
       r.clock_status = ramp_status;
       r.period = period_;
-      r.cycle = clock_.cycle_at_offset(offset[std::size_t(i)]);
-      r.phase = clock_.phase_at_offset(offset[std::size_t(i)]);
-      r.time_s = clock_.elapsed_s();
+      r.cycle = clock.cycle_at_offset(offset[std::size_t(i)]);
+      r.phase = clock.phase_at_offset(offset[std::size_t(i)]);
+      r.time_s = clock.elapsed_s();
     }
 
     // 1. Feedback, one block for both legs.
@@ -203,12 +198,8 @@ class BilateralControlLoop {
     latch_both_if_either();
 
     // 8. Time passes.
-    const ClockStatus cs = clock_.advance(cfg_.dt_s);
-    for (auto& r : b.leg) {
-      if (cs != ClockStatus::kOk) r.clock_status = cs;
-      if (r.clock_status != ClockStatus::kOk && r.status == LoopStatus::kOk)
-        r.status = LoopStatus::kClockFault;
-    }
+    const ClockStatus advanced = clock_.end_period(cfg_.dt_s);
+    for (auto& r : b.leg) record_clock(r, advanced);
     ++period_;
     b.status = b.leg[0].status != LoopStatus::kOk ? b.leg[0].status : b.leg[1].status;
     b.safe_output = b.leg[0].safe_output && b.leg[1].safe_output;
@@ -219,16 +210,12 @@ class BilateralControlLoop {
 
   /// As ControlLoop::set_target_speed: both legs walk on the one clock.
   [[nodiscard]] ClockStatus set_target_speed(Scalar speed_factor) noexcept {
-    if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0) &&
-          speed_factor <= cfg_.max_speed_factor))
-      return ClockStatus::kInvalidSpeed;
-    const ClockStatus st = speed_ramp_.set_target(speed_factor);
-    ramping_ = !speed_ramp_.settled(clock_);
-    return st;
+    return clock_.set_target_speed(speed_factor);
   }
+  Scalar target_speed() const noexcept { return clock_.target_speed(); }
 
-  GaitPhaseClock<Scalar>& clock() noexcept { return clock_; }
-  const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_; }
+  GaitPhaseClock<Scalar>& clock() noexcept { return clock_.clock(); }
+  const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_.clock(); }
   const Config& config() const noexcept { return cfg_; }
   Transport& transport() noexcept { return transport_; }
   auto& left() noexcept { return left_; }
@@ -253,14 +240,6 @@ class BilateralControlLoop {
                                  "must equal the left leg's gait omega (one gait clock)");
     return c;
   }
-  static Limits limits_of(const TensionSolver& s, const Config& c) {
-    Limits l;
-    if constexpr (requires { s.limits(); })
-      l = s.limits();
-    else
-      l = c.tension_limits;
-    return l;
-  }
   /// Runs make(); a ConfigError is re-thrown with the leg's prefix.
   template <class Make>
   static auto relayed(const char* prefix, Make&& make) {
@@ -283,7 +262,7 @@ class BilateralControlLoop {
     p.written = written_;
     p.max_sequence_lag = cfg_.max_sequence_lag;
     p.input.phase = r.phase;
-    p.input.speed_factor = clock_.speed_factor();
+    p.input.speed_factor = clock_.clock().speed_factor();
     p.input.time_s = r.time_s;
     p.input.dt_s = cfg_.dt_s;
     return p;
@@ -324,9 +303,7 @@ class BilateralControlLoop {
   Config cfg_;
   Left left_;
   Right right_;
-  GaitPhaseClock<Scalar> clock_;
-  GaitSpeedRamp<Scalar> speed_ramp_;
-  bool ramping_{false};
+  LoopClock<Scalar> clock_;
   BasicFeedbackBlock<Scalar> feedback_{};
   BasicFeedbackBlock<Scalar> scratch_{};
   BasicCommandBlock<Scalar> command_{};

@@ -53,6 +53,7 @@
 #include "rlc/control/types.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/leg_channel.hpp"
+#include "rlc/loop/loop_clock.hpp"
 #include "rlc/loop/loop_report.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
 #include "rlc/trajectory/phase_clock.hpp"
@@ -121,13 +122,8 @@ class ControlLoop {
   using Geometry = RopeGeometry<Scalar, kRopesPerLeg>;
   using Limits = TensionLimits<Scalar, kRopesPerLeg>;
 
-  static_assert(JointController<Controller>, "Controller must satisfy JointController");
-  static_assert(Controller::Vector::RowsAtCompileTime == kJointsPerLeg,
-                "ControlLoop drives one 2-DOF leg [hip, knee]");
-  static_assert(rlc::TensionSolver<TensionSolver, Scalar, kRopesPerLeg>,
-                "TensionSolver must provide solve(A', tau) noexcept -> TensionResult");
+  // Controller, solver and supervisor are checked by LegChannel.
   static_assert(PlcTransport<Transport, Scalar>, "Transport must satisfy PlcTransport");
-  static_assert(LoopSupervisor<Supervisor, Scalar>, "Supervisor must satisfy LoopSupervisor");
   static_assert(!(kDrivesHardware<Transport> &&
                   std::is_same_v<Supervisor, SimulationOnlyNoSupervisor>),
                 "a transport that drives hardware needs a safety supervisor: run it in a "
@@ -139,13 +135,10 @@ class ControlLoop {
               Supervisor supervisor = Supervisor{})
       : transport_(transport),
         cfg_(validated(geometry, config)),
-        channel_(controller, solver, geometry, limits_of(solver, config), config.safe_on_infeasible,
-                 std::move(supervisor), 0),
+        channel_(controller, solver, geometry, solver_limits(solver, config.tension_limits),
+                 config.safe_on_infeasible, std::move(supervisor), 0),
         clock_(Scalar(controller.trajectory().omega_rad_s()), config.speed_factor,
-               config.max_speed_factor),
-        speed_ramp_(config.max_speed_change_per_s, config.speed_factor) {
-    clock_.reset(cfg_.start_phase);
-  }
+               config.max_speed_factor, config.max_speed_change_per_s, config.start_phase) {}
 
   /// One control period with io_timeout from now as the deadline of each call.
   [[nodiscard]] Report step() noexcept {
@@ -157,14 +150,12 @@ class ControlLoop {
   [[nodiscard]] Report step(Deadline read_deadline, Deadline write_deadline) noexcept {
     const auto t0 = TransportClock::now();
     Report r;
-    if (ramping_) {  // this period's speed, at most max_speed_change_per_s · dt from the last
-      r.clock_status = speed_ramp_.advance(clock_, cfg_.dt_s);
-      ramping_ = !speed_ramp_.settled(clock_);
-    }
+    r.clock_status = clock_.begin_period(cfg_.dt_s);
+    const GaitPhaseClock<Scalar>& clock = clock_.clock();
     r.period = period_;
-    r.cycle = clock_.cycle();
-    r.phase = clock_.phase();
-    r.time_s = clock_.elapsed_s();
+    r.cycle = clock.cycle();
+    r.phase = clock.phase();
+    r.time_s = clock.elapsed_s();
 
     // 1. Feedback.
     r.read_status = transport_.read_feedback(scratch_, read_deadline);
@@ -199,12 +190,7 @@ class ControlLoop {
     channel_.on_write(r.write_status, r);
 
     // 8. Time passes.
-    if (const ClockStatus cs = clock_.advance(cfg_.dt_s); cs != ClockStatus::kOk) {
-      r.clock_status = cs;
-      if (r.status == LoopStatus::kOk) r.status = LoopStatus::kClockFault;
-    } else if (r.clock_status != ClockStatus::kOk && r.status == LoopStatus::kOk) {
-      r.status = LoopStatus::kClockFault;  // the ramp refused this period's speed
-    }
+    record_clock(r, clock_.end_period(cfg_.dt_s));
     ++period_;
     r.step_time = TransportClock::now() - t0;
     return r;
@@ -214,20 +200,15 @@ class ControlLoop {
   /// period on (file comment). kInvalidSpeed (nothing changes) unless finite
   /// and in [0, max_speed_factor].
   [[nodiscard]] ClockStatus set_target_speed(Scalar speed_factor) noexcept {
-    if (!(std::isfinite(speed_factor) && speed_factor >= Scalar(0) &&
-          speed_factor <= cfg_.max_speed_factor))
-      return ClockStatus::kInvalidSpeed;
-    const ClockStatus st = speed_ramp_.set_target(speed_factor);
-    ramping_ = !speed_ramp_.settled(clock_);
-    return st;
+    return clock_.set_target_speed(speed_factor);
   }
   /// The speed factor set_target_speed is heading for.
-  Scalar target_speed() const noexcept { return speed_ramp_.target(); }
+  Scalar target_speed() const noexcept { return clock_.target_speed(); }
 
   /// The gait clock (phase, cycle, time; clock().set_speed(s) changes the
   /// speed at once — prefer set_target_speed).
-  GaitPhaseClock<Scalar>& clock() noexcept { return clock_; }
-  const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_; }
+  GaitPhaseClock<Scalar>& clock() noexcept { return clock_.clock(); }
+  const GaitPhaseClock<Scalar>& clock() const noexcept { return clock_.clock(); }
   Supervisor& supervisor() noexcept { return channel_.supervisor(); }
   const Supervisor& supervisor() const noexcept { return channel_.supervisor(); }
   Controller& controller() noexcept { return channel_.controller(); }
@@ -247,16 +228,6 @@ class ControlLoop {
     c.validate();
     return c;
   }
-  static Limits limits_of(const TensionSolver& s, const Config& c) {
-    Limits l;
-    if constexpr (requires { s.limits(); })
-      l = s.limits();
-    else
-      l = c.tension_limits;
-    l.validate();
-    return l;
-  }
-
   PeriodContext<Scalar> context(TransportStatus read) const noexcept {
     PeriodContext<Scalar> p;
     p.period = period_;
@@ -265,17 +236,15 @@ class ControlLoop {
     p.sequence_sent = sequence_;
     p.written = written_;
     p.max_sequence_lag = cfg_.max_sequence_lag;
-    p.input =
-        control_input<Scalar, kJointsPerLeg>(clock_, Joints::Zero(), Joints::Zero(), cfg_.dt_s);
+    p.input = control_input<Scalar, kJointsPerLeg>(clock_.clock(), Joints::Zero(), Joints::Zero(),
+                                                   cfg_.dt_s);
     return p;
   }
 
   Transport& transport_;
   Config cfg_;
   LegChannel<Controller, TensionSolver, Supervisor> channel_;
-  GaitPhaseClock<Scalar> clock_;
-  GaitSpeedRamp<Scalar> speed_ramp_;
-  bool ramping_{false};
+  LoopClock<Scalar> clock_;
   BasicFeedbackBlock<Scalar> feedback_{};
   BasicFeedbackBlock<Scalar> scratch_{};
   BasicCommandBlock<Scalar> command_{};

@@ -62,6 +62,15 @@ template <typename Scalar>
   return FeedbackCheck::kOk;
 }
 
+/// The tension limits in force: the solver's own (BoundedTensionSolver), else `fallback`.
+template <typename TensionSolver, typename Limits>
+Limits solver_limits(const TensionSolver& solver, const Limits& fallback) {
+  if constexpr (requires { solver.limits(); })
+    return solver.limits();
+  else
+    return fallback;
+}
+
 template <typename Controller, typename TensionSolver, typename Supervisor>
 class LegChannel {
  public:

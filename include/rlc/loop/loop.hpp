@@ -7,6 +7,7 @@
 #include "rlc/loop/bilateral_loop.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/leg_channel.hpp"
+#include "rlc/loop/loop_clock.hpp"
 #include "rlc/loop/loop_report.hpp"
 #include "rlc/loop/loop_statistics.hpp"
 #include "rlc/loop/soft_start.hpp"

@@ -29,7 +29,13 @@ class BilateralSimulatedPlc {
   /// Each leg validates its config (ConfigError naming the field).
   BilateralSimulatedPlc(const Config& left, const Disturbance& left_disturbance,
                         const Config& right, const Disturbance& right_disturbance)
-      : left_(left, left_disturbance), right_(right, right_disturbance) {}
+      : left_(left, left_disturbance), right_(right, right_disturbance) {
+    // The block a PLC shows before the first command: both legs' initial state.
+    BasicFeedbackBlock<Scalar> l, r, both;
+    (void)decode(left_.feedback_bytes(), l);
+    (void)decode(right_.feedback_bytes(), r);
+    (void)merge(l, r, both);
+  }
 
   [[nodiscard]] TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
                                               Deadline deadline) noexcept {
@@ -48,6 +54,23 @@ class BilateralSimulatedPlc {
     const TransportStatus sr = right_.read_feedback(r, deadline);
     if (sl != TransportStatus::kOk) return sl;
     if (sr != TransportStatus::kOk) return sr;
+    return merge(l, r, feedback);
+  }
+
+  /// The legs (fault injection, observation): left() is leg 0, right() leg 1.
+  Leg& left() noexcept { return left_; }
+  Leg& right() noexcept { return right_; }
+  const Leg& left() const noexcept { return left_; }
+  const Leg& right() const noexcept { return right_; }
+  Leg& leg(int k) noexcept { return k == 0 ? left_ : right_; }
+  /// The two-leg blocks as they went over the (simulated) wire.
+  const CommandBuffer& command_bytes() const noexcept { return command_bytes_; }
+  const FeedbackBuffer& feedback_bytes() const noexcept { return feedback_bytes_; }
+
+ private:
+  /// One block from the legs' blocks, through its bytes (feedback_bytes()).
+  TransportStatus merge(const BasicFeedbackBlock<Scalar>& l, const BasicFeedbackBlock<Scalar>& r,
+                        BasicFeedbackBlock<Scalar>& feedback) noexcept {
     BasicFeedbackBlock<Scalar> fb = l;
     constexpr std::uint16_t kEither = plc_status::kFault | plc_status::kEmergencyStop |
                                       plc_status::kWatchdogExpired | plc_status::kSetpointClamped;
@@ -62,17 +85,6 @@ class BilateralSimulatedPlc {
                                                                  : TransportStatus::kBadBlock;
   }
 
-  /// The legs (fault injection, observation): left() is leg 0, right() leg 1.
-  Leg& left() noexcept { return left_; }
-  Leg& right() noexcept { return right_; }
-  const Leg& left() const noexcept { return left_; }
-  const Leg& right() const noexcept { return right_; }
-  Leg& leg(int k) noexcept { return k == 0 ? left_ : right_; }
-  /// The two-leg blocks as they went over the (simulated) wire.
-  const CommandBuffer& command_bytes() const noexcept { return command_bytes_; }
-  const FeedbackBuffer& feedback_bytes() const noexcept { return feedback_bytes_; }
-
- private:
   /// Leg k's part of a two-leg command, as leg 0 of a one-leg block.
   static BasicCommandBlock<Scalar> leg_part(const BasicCommandBlock<Scalar>& c, int k) noexcept {
     BasicCommandBlock<Scalar> part = c;
