@@ -240,14 +240,19 @@ TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) 
   ASSERT_GE(state, 0);
   ASSERT_GE(read, 0);
   ASSERT_GE(write, 0);
-  long first_failed = -1, first_fault = -1;
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    if (first_failed < 0 && (field(rows[i], read) != "ok" || field(rows[i], write) != "ok"))
-      first_failed = long(i);
-    if (first_fault < 0 && field(rows[i], state) == "fault") first_fault = long(i);
-  }
-  ASSERT_GT(first_failed, 0);
+  const auto failed = [&](long i) {
+    return field(rows[std::size_t(i)], read) != "ok" || field(rows[std::size_t(i)], write) != "ok";
+  };
+  long first_fault = -1;
+  for (std::size_t i = 1; i < rows.size() && first_fault < 0; ++i)
+    if (field(rows[i], state) == "fault") first_fault = long(i);
   ASSERT_GT(first_fault, 0);
+  // The link loss: the run of failed calls that ends in the fault. An earlier
+  // transient timeout (a loaded machine, e.g. under ASan) that the watchdog
+  // bridged and that recovered is not it.
+  long first_failed = first_fault;
+  while (first_failed > 1 && failed(first_failed - 1)) --first_failed;
+  ASSERT_TRUE(failed(first_failed)) << rows[std::size_t(first_failed)];
   EXPECT_LE(first_fault - first_failed, kStaleWindow) << rows[std::size_t(first_fault)];
   EXPECT_EQ(field(rows.back(), state), "fault");
   // The profile saved at the fault loads and holds what was learned.
