@@ -476,3 +476,47 @@ TEST(RlcPresets, PaperTable2IsExact) {
 }
 
 }  // namespace
+
+// learning_lead_s: D̂ is read at φ + lead·speed·ω/2π (the phase at which the
+// torque acts on a delayed loop), by hand from the hat functions.
+TYPED_TEST(RlcTyped, LearningLeadReadsTheDisturbanceEstimateAhead) {
+  using S = TypeParam;
+  std::mt19937 rng(11);
+  auto g = uneven_gains<S>(20);
+  g.learning_lead_s = S(0.05);
+  RlcFixed<S, 20> c(rlc::presets::paper_gait<S>(), g);
+  std::uniform_real_distribution<double> k(-3, 3);
+  Eigen::Matrix<S, 2, Eigen::Dynamic> k_hat(2, 20);
+  for (int j = 0; j < 20; ++j) k_hat.col(j) << S(k(rng)), S(k(rng));
+  ASSERT_EQ(c.disturbance_learner().import_coefficients(k_hat), rlc::LearnerStatus::kOk);
+  c.freeze_learning();
+  const double rate_hz = double(rlc::presets::kPaperOmegaRadS<double>) / (2 * M_PI);
+  for (int t = 0; t < 200; ++t) {
+    const auto in = random_input<S>(rng);
+    double ahead = double(in.phase) + 0.05 * double(in.speed_factor) * rate_hz;
+    ahead -= std::floor(ahead);
+    const auto out = c.update(in);
+    ASSERT_FALSE(rlc::is_fault(out.status));
+    for (int i = 0; i < 2; ++i) {
+      double d_hat = 0;
+      for (int j = 0; j < 20; ++j)
+        d_hat += double(k_hat(i, j)) * rlc::test::hat_by_hand(j, 20, ahead);
+      EXPECT_NEAR(double(out.disturbance_nm[i]), d_hat, tol<S>() * (1 + std::abs(d_hat))) << t;
+    }
+  }
+}
+
+TEST(RlcGains, RefusesALearningLeadOutsideZeroToOneSecond) {
+  auto g = rlc::presets::tuned_default<double>();
+  for (double bad : {-1e-9, 1.0000001, std::numeric_limits<double>::quiet_NaN()}) {
+    g.learning_lead_s = bad;
+    try {
+      g.validate();
+      ADD_FAILURE() << bad;
+    } catch (const rlc::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("rlc.learning_lead_s"), std::string::npos) << e.what();
+    }
+  }
+  g.learning_lead_s = 1.0;
+  EXPECT_NO_THROW(g.validate());
+}

@@ -53,6 +53,10 @@ struct RlcGains {
   Scalar max_tracking_error_rad{1};            ///< |e_f,i| above this is a fault, > 0
   Scalar max_dt_s{Scalar(0.1)};                ///< longest accepted control period, > 0
   bool freeze_learning_on_saturation{true};    ///< anti-windup
+  /// D̂ is read this far ahead of the period's time (s, ≥ 0; 0: the paper):
+  /// the loop's delay from a sample to the torque acting, so that k̂_j is the
+  /// torque that acts at φ_j and learning on a delayed loop stays in phase.
+  Scalar learning_lead_s{0};
 
   /// Throws ConfigError naming the field and its value.
   void validate() const {
@@ -89,6 +93,7 @@ struct RlcGains {
                        [](const std::string& f, Scalar x) { detail::require_bound(f, x); });
     detail::require_bound("rlc.max_tracking_error_rad", max_tracking_error_rad);
     require_positive("rlc.max_dt_s", max_dt_s);
+    require_in_range("rlc.learning_lead_s", learning_lead_s, Scalar(0), Scalar(1));
   }
 
   DisturbanceLearnerConfig<Scalar, Dof> learner_config() const {

@@ -151,7 +151,10 @@ class RepetitiveLearningController {
     const Vector4 phi =
         impedance_regressor<Scalar, Dof>(in.velocity_rad_s, e.dtheta_r, e.ddtheta_r);
     const Scalar robust_nm = impedance_.bound_nm(phi);
-    const Vector d_hat = learner_.estimate(phase);
+    const Vector d_hat = learner_.estimate(
+        gains_.learning_lead_s > Scalar(0)
+            ? wrap_phase(phase + gains_.learning_lead_s * in.speed_factor * rate_per_speed_)
+            : phase);
     Vector r;
     if (gains_.robust == RobustTerm::kSign) {
       for (int i = 0; i < Dof; ++i) r[i] = sign(e.e_s[i]);
