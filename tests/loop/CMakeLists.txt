@@ -17,3 +17,6 @@ if(TARGET plc_loop)
     set_tests_properties(loop.plc_loop.rejects${tag} PROPERTIES LABELS loop)
   endforeach()
 endif()
+
+# The state predictor over a slow PLC link (labels loop and plc).
+rlc_add_test(test_state_predictor SOURCES test_state_predictor.cpp LABELS loop plc LIBS rlc::s7)
