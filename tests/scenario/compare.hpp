@@ -112,6 +112,7 @@ inline void same(const RlcGains<double, 2>& a, const RlcGains<double, 2>& b, con
   same(a.max_dt_s, b.max_dt_s, w + ".max_dt_s");
   same(a.freeze_learning_on_saturation, b.freeze_learning_on_saturation,
        w + ".freeze_learning_on_saturation");
+  same(a.learning_lead_s, b.learning_lead_s, w + ".learning_lead_s");
 }
 
 inline void same(const PdGains<double, 2>& a, const PdGains<double, 2>& b, const std::string& w) {
@@ -293,6 +294,8 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(a.loop.io_timeout_us, b.loop.io_timeout_us, w + ".loop.io_timeout_us");
   same(a.loop.max_sequence_lag, b.loop.max_sequence_lag, w + ".loop.max_sequence_lag");
   same(a.loop.safe_on_infeasible, b.loop.safe_on_infeasible, w + ".loop.safe_on_infeasible");
+  same(a.loop.prediction_horizon_s, b.loop.prediction_horizon_s, w + ".loop.prediction_horizon_s");
+  same(a.loop.plc_cycle_s, b.loop.plc_cycle_s, w + ".loop.plc_cycle_s");
 
   same(a.transport.kind, b.transport.kind, w + ".transport.kind");
   same(a.transport.s7, b.transport.s7, w + ".transport.s7");

@@ -56,6 +56,7 @@ Scenario kitchen_sink() {
   s.controller.rlc.l_initial << 0.5, 1e10, 0.0, 0.125;
   s.controller.rlc.guidance = 0.9;
   s.controller.rlc.freeze_learning_on_saturation = false;
+  s.controller.rlc.learning_lead_s = 0.0125;
   s.controller.pd_source = PdGainSource::kExplicit;
   s.controller.pd.kp << 31.0, 29.5;
   s.controller.pd.kd << 19.0, 21.0;
@@ -89,6 +90,8 @@ Scenario kitchen_sink() {
   s.loop.io_timeout_us = 750;
   s.loop.max_sequence_lag = 1;
   s.loop.safe_on_infeasible = true;
+  s.loop.prediction_horizon_s = 0.0085;
+  s.loop.plc_cycle_s = 0.004;
   s.transport.kind = TransportKind::kPlc;
   s.transport.s7.client.host = "192.168.0.10";
   s.transport.s7.client.port = 1102;

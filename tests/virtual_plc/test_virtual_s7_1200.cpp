@@ -282,10 +282,13 @@ struct SessionRun {
 
 // The built-in scenario at period dt_s over `link`, until `cycles` training
 // cycles (or 20 s of simulated time without training, or a fault).
-SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles) {
+SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
+                       double prediction_horizon_s = 0) {
   using ScenarioPlc = vp::VirtualS71200<rlc::ScenarioDisturbance>;
   rlc::Scenario sc = rlc::Scenario::builtin_default();
   sc.simulation.dt_s = dt_s;
+  sc.loop.prediction_horizon_s = prediction_horizon_s;
+  sc.loop.plc_cycle_s = link.scan_s;
   ScenarioPlc::Config c;
   c.leg = rlc::simulated_plc_config(sc);
   c.program = vp::stand_in_parameters(c.leg.preload_n, c.leg.max_tension_n);
@@ -324,10 +327,10 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles) {
   out.plc_torn = plc.torn_reads();
   out.late = plc.late_periods();
   std::printf(
-      "dt %.1f ms, job median %.1f ms, scan %.1f ms: %d training cycles, last RMS "
-      "%.4f / %.4f deg, %llu late periods, %llu torn\n",
-      dt_s * 1e3, link.job_median_s * 1e3, link.scan_s * 1e3, out.trained, out.rms_deg[0],
-      out.rms_deg[1], static_cast<unsigned long long>(out.late),
+      "dt %.1f ms, job median %.1f ms, scan %.1f ms, prediction %.1f ms: %d training cycles, "
+      "last RMS %.4f / %.4f deg, %llu late periods, %llu torn\n",
+      dt_s * 1e3, link.job_median_s * 1e3, link.scan_s * 1e3, prediction_horizon_s * 1e3,
+      out.trained, out.rms_deg[0], out.rms_deg[1], static_cast<unsigned long long>(out.late),
       static_cast<unsigned long long>(out.plc_torn));
   return out;
 }
@@ -339,6 +342,20 @@ TEST(VirtualS71200Session, TrainsTwentyCyclesOverAOneMillisecondLinkAtFiveMillis
   link.scan_s = 0.001;
   link.job_median_s = 0.001;
   const SessionRun r = run_session(0.005, link, 20);
+  EXPECT_FALSE(r.faulted);
+  ASSERT_EQ(r.trained, 20);
+  EXPECT_LE(r.rms_deg[0], 0.1);
+  EXPECT_LE(r.rms_deg[1], 0.1);
+}
+
+// A 2 ms link and a 4 ms PLC cycle at a 10 ms period: a sample is 4 ms old
+// when the PLC samples it and its command acts a write job and a cycle
+// later; predicted over those 8 ms the session holds the 0.1°.
+TEST(VirtualS71200Session, TrainsTwentyCyclesOverATwoMillisecondLinkWithPrediction) {
+  vp::LinkTiming link;
+  link.scan_s = 0.004;
+  link.job_median_s = 0.002;
+  const SessionRun r = run_session(0.010, link, 20, 0.008);
   EXPECT_FALSE(r.faulted);
   ASSERT_EQ(r.trained, 20);
   EXPECT_LE(r.rms_deg[0], 0.1);

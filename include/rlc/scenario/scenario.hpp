@@ -25,6 +25,7 @@
 #include "rlc/core/math.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/control_loop.hpp"
+#include "rlc/loop/state_predictor.hpp"
 #include "rlc/model/disturbance.hpp"
 #include "rlc/model/leg_parameters.hpp"
 #include "rlc/model/measurement_noise.hpp"
@@ -195,6 +196,12 @@ struct LoopScenario {
   int max_sequence_lag{ControlLoopConfig<double>{}.max_sequence_lag};
   /// The PLC's command watchdog time written with every command (ms, 1..1000).
   int command_watchdog_ms{ControlLoopConfig<double>{}.command_watchdog_ms};
+  /// From a sample to the command computed from it acting (s, 0..0.1): the
+  /// session predicts the leg's state that far ahead (PredictingTransport,
+  /// loop/state_predictor.hpp). 0: no prediction (a 1 ms link).
+  double prediction_horizon_s{0};
+  /// One step of the PLC's cycle counter (s): its program's cycle.
+  double plc_cycle_s{0.001};
   bool safe_on_infeasible{ControlLoopConfig<double>{}.safe_on_infeasible};
 };
 
@@ -485,6 +492,18 @@ struct Scenario {
 
   S7TransportConfig s7_transport_config() const { return transport.s7; }
 
+  /// The session's state predictor: the patient's leg, the ropes, the preload
+  /// and [loop] prediction_horizon_s, plc_cycle_s.
+  StatePredictorConfig<double> predictor_config() const {
+    StatePredictorConfig<double> c;
+    c.leg = leg_parameters();
+    c.geometry = rope_geometry();
+    c.preload_n = tension_limits().min_n.minCoeff();
+    c.plc_cycle_s = loop.plc_cycle_s;
+    c.horizon_s = loop.prediction_horizon_s;
+    return c;
+  }
+
   /// ControlLoop configuration: the [loop] settings, dt, speed and tension bounds.
   ControlLoopConfig<double> control_loop_config() const {
     ControlLoopConfig<double> c;
@@ -678,6 +697,8 @@ struct Scenario {
     if (loop.command_watchdog_ms < 1 || loop.command_watchdog_ms > 1000)
       detail::throw_config_error("loop.command_watchdog_ms", loop.command_watchdog_ms,
                                  "must lie in [1, 1000]");
+    require_in_range("loop.prediction_horizon_s", loop.prediction_horizon_s, 0.0, 0.1);
+    require_positive("loop.plc_cycle_s", loop.plc_cycle_s);
     detail::relay_config_error({{"loop.dt_s", "simulation.dt_s"},
                                 {"loop.speed_factor", "trajectory.speed_factor"},
                                 {"tension_limits.min_n", "ropes.tension_min_n"},

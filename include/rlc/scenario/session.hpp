@@ -47,6 +47,8 @@ inline SimulatedPlcConfig<double> simulated_plc_config(
 
 /// Builds the session the scenario describes on `transport` and returns
 /// f(session) (the session lives only during the call: it is not movable).
+/// The session talks to `transport` through the scenario's state predictor
+/// (loop.prediction_horizon_s; 0 passes every block as read).
 /// Throws ConfigError / ProfileError / SessionLogError as TherapySession does.
 template <typename Transport, typename F>
 auto with_session(const Scenario& sc, Transport& transport, const SessionConfig& config, F&& f) {
@@ -57,11 +59,14 @@ auto with_session(const Scenario& sc, Transport& transport, const SessionConfig&
   const auto geometry = sc.rope_geometry();
   const auto loop_config = sc.control_loop_config();
   const auto supervisor_config = sc.supervisor_config();
+  PredictingTransport<Transport> link(transport, sc.predictor_config());
   return with_controller_entry(sc, [&](const auto& entry) {
     using Controller = decltype(entry.make(sc, std::declval<const Trajectory&>()));
-    TherapySession<ScenarioGait, Controller, BoundedTensionSolver<double>, Transport> session(
-        gait, [&](const Trajectory& t) { return entry.make(sc, t); }, solver, transport, geometry,
-        loop_config, supervisor_config, config);
+    TherapySession<ScenarioGait, Controller, BoundedTensionSolver<double>,
+                   PredictingTransport<Transport>>
+        session(
+            gait, [&](const Trajectory& t) { return entry.make(sc, t); }, solver, link, geometry,
+            loop_config, supervisor_config, config);
     return f(session);
   });
 }

@@ -144,7 +144,8 @@ inline void read_controller(const Table& root, Scenario& s) {
                                       "tau_max_nm",
                                       "max_tracking_error_rad",
                                       "max_dt_s",
-                                      "freeze_learning_on_saturation"})) {
+                                      "freeze_learning_on_saturation",
+                                      "learning_lead_s"})) {
     enum class Base { kTuned, kPaper } base = Base::kTuned;
     r->choice("preset", base, {{"tuned_default", Base::kTuned}, {"paper_table2", Base::kPaper}});
     RlcGains<double, 2> g = base == Base::kPaper ? presets::paper_table2<double, 2>()
@@ -170,6 +171,7 @@ inline void read_controller(const Table& root, Scenario& s) {
     r->forbid("max_tracking_error_rad", kTrackingLimitMoved);
     r->number("max_dt_s", g.max_dt_s);
     r->boolean("freeze_learning_on_saturation", g.freeze_learning_on_saturation);
+    r->number("learning_lead_s", g.learning_lead_s);
     d.rlc = g;
   }
   if (const auto p = c->table(
@@ -340,9 +342,9 @@ inline void read_safety(const Table& root, Scenario& s) {
 }
 
 inline void read_loop(const Table& root, Scenario& s) {
-  const auto t =
-      root.table("loop", {"max_speed_factor", "max_speed_change_per_s", "io_timeout_us",
-                          "max_sequence_lag", "command_watchdog_ms", "safe_on_infeasible"});
+  const auto t = root.table(
+      "loop", {"max_speed_factor", "max_speed_change_per_s", "io_timeout_us", "max_sequence_lag",
+               "command_watchdog_ms", "safe_on_infeasible", "prediction_horizon_s", "plc_cycle_s"});
   if (!t) return;
   t->number("max_speed_factor", s.loop.max_speed_factor);
   t->number("max_speed_change_per_s", s.loop.max_speed_change_per_s);
@@ -350,6 +352,8 @@ inline void read_loop(const Table& root, Scenario& s) {
   t->integer("max_sequence_lag", s.loop.max_sequence_lag);
   t->integer("command_watchdog_ms", s.loop.command_watchdog_ms);
   t->boolean("safe_on_infeasible", s.loop.safe_on_infeasible);
+  t->number("prediction_horizon_s", s.loop.prediction_horizon_s);
+  t->number("plc_cycle_s", s.loop.plc_cycle_s);
 }
 
 inline void read_transport(const Table& root, Scenario& s) {

@@ -222,6 +222,7 @@ inline std::string to_toml(const Scenario& s) {
   w.key("tau_max_nm", toml_array(g.tau_max_nm), "torque limit, N m (inf: none)");
   w.key("max_dt_s", toml_float(g.max_dt_s), "longest accepted control period");
   w.key("freeze_learning_on_saturation", g.freeze_learning_on_saturation ? "true" : "false");
+  w.key("learning_lead_s", toml_float(g.learning_lead_s), "D-hat read this far ahead (0: paper)");
   w.table("controller.pd", "tau = -Kp e_f - Kd de_f");
   if (c.pd_source == PdGainSource::kMatched) {
     w.key("gains", "\"matched\"", "matched (same linear feedback as the RLC) | explicit");
@@ -320,6 +321,9 @@ inline std::string to_toml(const Scenario& s) {
         "the PLC's watchdog time, written with every command");
   w.key("safe_on_infeasible", s.loop.safe_on_infeasible ? "true" : "false",
         "infeasible torque -> safe output");
+  w.key("prediction_horizon_s", toml_float(s.loop.prediction_horizon_s),
+        "state predicted over the link's delay (0: none)");
+  w.key("plc_cycle_s", toml_float(s.loop.plc_cycle_s), "unit of the PLC's cycle counter");
 
   const auto& tr = s.transport;
   const auto& cl = tr.s7.client;
