@@ -2,7 +2,8 @@
 // mailbox, ControlLoop (stub PLC: feedback bytes, RLC, bounded tensions,
 // command bytes, the stub's RK4 plant step), supervisor, log push, status
 // snapshot. The stub PLC's plant is part of every period here; on the robot
-// the S7 round trip takes its place.
+// the S7 round trip takes its place. Arg: the state predictor's horizon (ms;
+// 8 = a 2 ms link with a 4 ms PLC cycle: RK4 over 8 ms plus the observer).
 #include <benchmark/benchmark.h>
 
 #include "latency.hpp"
@@ -16,8 +17,10 @@ namespace {
 
 using rlc::bench::with_stats;
 
+// state.range(0): the state predictor's horizon in ms (0: none).
 void BM_SessionPeriod(benchmark::State& state) {
-  const rlc::Scenario sc = rlc::Scenario::builtin_default();
+  rlc::Scenario sc = rlc::Scenario::builtin_default();
+  sc.loop.prediction_horizon_s = double(state.range(0)) * 1e-3;
   rlc::SimulatedPlc<double, rlc::ScenarioDisturbance> plc(rlc::simulated_plc_config(sc),
                                                           sc.disturbance_model());
   rlc::SessionConfig cfg;
@@ -37,6 +40,6 @@ void BM_SessionPeriod(benchmark::State& state) {
   });
   std::filesystem::remove(log);
 }
-BENCHMARK(BM_SessionPeriod)->Apply(with_stats)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SessionPeriod)->Arg(0)->Arg(8)->Apply(with_stats)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -174,11 +174,13 @@ class PredictingTransport {
       const Ropes& tension = history_[acting_at(t)].tension_n;
       const int n = std::max(1, int(std::ceil((end - t) / cfg_.step_s)));
       const Scalar s = (end - t) / Scalar(n);
-      const auto accel = [&](const Vector2& qq, const Vector2& vv) {
-        return model_.forward_dynamics(
-            qq, vv, Vector2(structure_matrix(cfg_.geometry, qq) * tension - disturbance_));
-      };
       for (int i = 0; i < n; ++i) {
+        // The rope torque at the step's start posture, held over the step
+        // (as SimulatedPlc does; a fourth of the structure evaluations).
+        const Vector2 tau = structure_matrix(cfg_.geometry, q) * tension - disturbance_;
+        const auto accel = [&](const Vector2& qq, const Vector2& vv) {
+          return model_.forward_dynamics(qq, vv, tau);
+        };
         const Vector2 a1 = accel(q, v);
         const Vector2 v2 = v + Scalar(0.5) * s * a1, a2 = accel(q + Scalar(0.5) * s * v, v2);
         const Vector2 v3 = v + Scalar(0.5) * s * a2, a3 = accel(q + Scalar(0.5) * s * v2, v3);
