@@ -18,6 +18,8 @@ import sys
 # Dependency order, lowest first (see ARCHITECTURE.md).
 ROOMS = [
     "core",          # validation, math helpers, CRC-32
+    "transport",     # transport-neutral blocks, PlcTransport, statuses (no plant)
+    "transport/s7",  # S7 byte layout, codec, protocol, client (no plant)
     "basis",         # periodic hat basis
     "trajectory",    # gait trajectories, phase clock, speed ramp
     "model",         # leg dynamics, disturbance, measurement noise
@@ -25,9 +27,7 @@ ROOMS = [
     "control",       # controllers
     "cable",         # rope geometry, tension solvers
     "sim",           # integrator, leg plant, direct closed loop
-    "transport",     # transport-neutral blocks, PlcTransport, statuses
-    "transport/s7",  # S7 byte layout, codec, client, stand-in S7 PLC
-    "virtual_plc",   # C++ twin of the PLC program (core, model, cable, sim, transport, transport/s7)
+    "virtual_plc",   # PLC program twin, virtual S7-1200, stand-in PLCs (sim, transport/s7)
     "loop",          # control loop, supervisor hook, soft start
     "runtime",       # fixed-rate runner (threads)
     "safety",        # supervisors

@@ -10,7 +10,7 @@
 #include <rlc/safety/loop_supervisor.hpp>
 #include <rlc/scenario/scenario.hpp>
 #include <rlc/trajectory/trajectory.hpp>
-#include <rlc/transport/s7/bilateral_simulated_plc.hpp>
+#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
 
 #include <array>
 #include <memory>

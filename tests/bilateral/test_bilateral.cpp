@@ -1,5 +1,5 @@
 // Both legs on one loop, one PLC block, twelve ropes (loop/bilateral_loop.hpp,
-// transport/s7/bilateral_simulated_plc.hpp, the bilateral scenario).
+// virtual_plc/bilateral_simulated_plc.hpp, the bilateral scenario).
 //
 // Oracles: the one-leg ControlLoop (the left leg of a bilateral loop is that
 // loop, bit for bit), the phase clock's fixed point (φ + ½ is exact), the byte

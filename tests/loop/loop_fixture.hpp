@@ -8,7 +8,7 @@
 #include <rlc/loop/loop.hpp>
 #include <rlc/model/model.hpp>
 #include <rlc/trajectory/trajectory.hpp>
-#include <rlc/transport/s7/simulated_plc.hpp>
+#include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include <memory>
 

@@ -3,7 +3,7 @@
 // observer must find a disturbance the predictor was never told.
 #include <rlc/loop/state_predictor.hpp>
 #include <rlc/transport/s7/s7_transport.hpp>
-#include <rlc/transport/s7/simulated_plc.hpp>
+#include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include "alloc_counter.hpp"
 #include "config_error.hpp"

@@ -17,7 +17,7 @@
 #include <rlc/loop/loop.hpp>
 #include <rlc/safety/safety.hpp>
 #include <rlc/trajectory/trajectory.hpp>
-#include <rlc/transport/s7/simulated_plc.hpp>
+#include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include "alloc_counter.hpp"
 

@@ -335,39 +335,38 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   return out;
 }
 
-// A 1 ms link (the figure a fast PUT/GET path reaches, e.g. a dedicated
-// CP) at a 5 ms period: the bound of 0.1° at training cycle 20.
-TEST(VirtualS71200Session, TrainsTwentyCyclesOverAOneMillisecondLinkAtFiveMilliseconds) {
+vp::LinkTiming link_of(double job_median_s, double scan_s) {
   vp::LinkTiming link;
-  link.scan_s = 0.001;
-  link.job_median_s = 0.001;
-  const SessionRun r = run_session(0.005, link, 20);
+  link.job_median_s = job_median_s;
+  link.scan_s = scan_s;
+  return link;
+}
+
+// 20 training cycles, each joint's cycle-20 RMS within the 0.1°.
+void expect_trains_to_a_tenth_of_a_degree(const SessionRun& r) {
   EXPECT_FALSE(r.faulted);
   ASSERT_EQ(r.trained, 20);
   EXPECT_LE(r.rms_deg[0], 0.1);
   EXPECT_LE(r.rms_deg[1], 0.1);
 }
 
-// A 2 ms link and a 4 ms PLC cycle at a 10 ms period: a sample is 4 ms old
-// when the PLC samples it and its command acts a write job and a cycle
-// later; predicted over those 8 ms the session holds the 0.1°.
+// A 1 ms link (the figure a fast PUT/GET path reaches, e.g. a dedicated CP)
+// and a 1 ms PLC cycle at a 5 ms period: nothing to compensate.
+TEST(VirtualS71200Session, TrainsTwentyCyclesOverAOneMillisecondLinkAtFiveMilliseconds) {
+  expect_trains_to_a_tenth_of_a_degree(run_session(0.005, link_of(0.001, 0.001), 20));
+}
+
+// A 2 ms link and a 4 ms PLC cycle at a 10 ms period: a sample is a cycle old
+// when the PLC copies it and its command acts the next cycle after the write
+// lands; predicted over those 8 ms the session holds 0.1°.
 TEST(VirtualS71200Session, TrainsTwentyCyclesOverATwoMillisecondLinkWithPrediction) {
-  vp::LinkTiming link;
-  link.scan_s = 0.004;
-  link.job_median_s = 0.002;
-  const SessionRun r = run_session(0.010, link, 20, 0.008);
-  EXPECT_FALSE(r.faulted);
-  ASSERT_EQ(r.trained, 20);
-  EXPECT_LE(r.rms_deg[0], 0.1);
-  EXPECT_LE(r.rms_deg[1], 0.1);
+  expect_trains_to_a_tenth_of_a_degree(run_session(0.010, link_of(0.002, 0.004), 20, 0.008));
 }
 
 // Every feedback block torn: none reaches the controller, so the session never
 // sees the PLC's echo and never commands torque; each torn block is counted.
 TEST(VirtualS71200Session, TornFeedbackNeverReachesTheController) {
-  vp::LinkTiming link;
-  link.scan_s = 0.001;
-  link.job_median_s = 0.001;
+  vp::LinkTiming link = link_of(0.001, 0.001);
   link.consistency_bytes = 64;
   const SessionRun r = run_session(0.005, link, 1);
   EXPECT_EQ(r.trained, 0);

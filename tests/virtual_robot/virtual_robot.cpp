@@ -15,7 +15,7 @@
 // the feedback (docs/s7-data-blocks.md). Killing the server process is then a
 // real link loss for both clients.
 //
-// The plant is SimulatedPlc itself (rlc/transport/s7/simulated_plc.hpp): the
+// The plant is SimulatedPlc itself (rlc/virtual_plc/simulated_plc.hpp): the
 // command bytes read from the server are decoded and handed to write_command,
 // read_feedback integrates one period (eq. 3, A′(θ)T minus D(φ)) and encodes
 // the feedback block, whose bytes are written back. No second leg integration.
@@ -52,10 +52,10 @@
 #include <rlc/model/leg_model.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 #include <rlc/transport/s7/big_endian.hpp>
-#include <rlc/transport/s7/bilateral_simulated_plc.hpp>
+#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
 #include <rlc/transport/s7/data_block_codec.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
-#include <rlc/transport/s7/simulated_plc.hpp>
+#include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include <chrono>
 #include <csignal>

@@ -10,7 +10,7 @@
 #include "rlc/scenario/controllers.hpp"
 #include "rlc/scenario/scenario.hpp"
 #include "rlc/session/therapy_session.hpp"
-#include "rlc/transport/s7/simulated_plc.hpp"
+#include "rlc/virtual_plc/simulated_plc.hpp"
 
 #include <optional>
 #include <utility>

@@ -25,7 +25,7 @@
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/plc_transport.hpp"
 #include "rlc/transport/s7/data_block_codec.hpp"
-#include "rlc/transport/s7/simulated_plc.hpp"
+#include "rlc/virtual_plc/simulated_plc.hpp"
 #include "rlc/transport/status.hpp"
 #include "rlc/virtual_plc/link_timing.hpp"
 #include "rlc/virtual_plc/plc_program.hpp"

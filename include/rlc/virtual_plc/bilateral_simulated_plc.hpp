@@ -13,7 +13,7 @@
 #include "rlc/model/disturbance.hpp"
 #include "rlc/transport/data_blocks.hpp"
 #include "rlc/transport/s7/data_block_codec.hpp"
-#include "rlc/transport/s7/simulated_plc.hpp"
+#include "rlc/virtual_plc/simulated_plc.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <cstdint>
