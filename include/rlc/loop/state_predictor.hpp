@@ -2,14 +2,14 @@
 // the leg's state when its command will act, not when the PLC sampled it.
 //
 // A PLC link delays a loop twice: the sample is older than the reply, and the
-// command lands one job and a PLC cycle later. On an S7-1200 (≈ 5 ms a
-// PUT/GET job) that is 8–12 ms, more than the default gains hold (measured in
-// ARCHITECTURE.md). This decorator of a PlcTransport replaces the joint angles
-// and velocities of every good feedback block by a prediction over that delay
-// (a Smith predictor):
+// command lands one job and a PLC cycle later; on an S7-1200 that is more
+// than the default gains hold (measured in ARCHITECTURE.md). This decorator
+// of a PlcTransport replaces the joint angles and velocities of every good
+// feedback block by a prediction over that delay (a Smith predictor):
 // - the leg model (eq. 3) integrated by RK4 from the sampled state with the
-//   tensions of the last command written (the PLC's clamp at the preload
-//   applied), minus the disturbance observer's estimate;
+//   tensions the PLC holds meanwhile (each command from one horizon after the
+//   sample it was computed from; the PLC's clamp at the preload applied),
+//   minus the disturbance observer's estimate;
 // - the disturbance observer: between two samples (their spacing from the
 //   PLC's cycle counter), the torque of the commanded tensions the PLC held
 //   over the interval, minus the inverse dynamics of the measured motion, low
