@@ -1,9 +1,11 @@
 // How long one PUT/GET job takes on an S7-1200, as a random model with
 // published figures behind its defaults:
 // - "setting a single value takes about 5 ms, a whole round trip"
-//   (python-snap7 issue 198): the default median of one job;
-// - 1 000 reads of 84 bytes in 5.6 s (s7connector issue 14): 5.6 ms a job;
-// - 10–100 ms on a loaded CPU (s7netplus issue 20): the tail.
+//   (github.com/gijzelaerr/python-snap7/issues/198): the default median;
+// - 1 000 reads of 84 bytes in 5.6 s (github.com/s7connector/s7connector,
+//   issues/14): 5.6 ms a job;
+// - 10–100 ms on a loaded CPU (github.com/S7NetPlus/s7netplus/issues/20):
+//   the tail.
 // A job's time is median · exp(σ z) (log-normal, so the median is exact), and
 // with probability tail_probability it is multiplied by tail_factor (a
 // communication share pushed back by a long scan). Seeded: a run repeats.
