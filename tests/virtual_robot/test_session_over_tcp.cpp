@@ -73,6 +73,7 @@ std::string tcp_scenario(const Scratch& s) {
   std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"max_sequence_lag = 0", "max_sequence_lag = 1"},
+        {"dt_s = 0.001 ", "dt_s = 0.002 "},
         {"max_stale_periods = 2", "max_stale_periods = " + std::to_string(kStaleWindow)}}) {
     const auto at = text.find(from);
     if (at == std::string::npos) return {};
@@ -123,6 +124,16 @@ struct PlcLoopProcess {
 // echo of the last command (the lockstep robot steps its plant once per
 // command, so simulated time stays exact and the run is the stub's), and
 // lateness is not judged here (the session tests cover the deadline budget).
+// The sessions here run at a 2 ms period (tcp_scenario), the robot's plant
+// with them: at 1 ms, three busy processes (plc_loop, the robot, the node
+// server) on two cores made late periods and timed-out writes a matter of the
+// machine's load (two fresh-clone CI runs failed that way).
+constexpr int kPeriodsPerSecond = 500;
+std::vector<std::string> robot_args(std::vector<std::string> extra) {
+  extra.insert(extra.end(), {"--period-us", "2000"});
+  return extra;
+}
+
 std::vector<std::string> plc_args(const VirtualRobotRig& rig, const std::string& scenario) {
   std::vector<std::string> a = {"--scenario", scenario, "--plc", "127.0.0.1"};
   a.insert(a.end(), {"--port", std::to_string(rig.port)});
@@ -168,7 +179,7 @@ TEST(SessionOverTcp, TwentyCyclesConvergeWithinTwiceTheInProcessStub) {
     ASSERT_EQ(p.wait(120s), 0) << read_text(p.err);
     stub = json::parse(read_text(p.out));
   }
-  VirtualRobotRig rig({"--at-rest"});  // the leg at rest, as the stub PLC starts it
+  VirtualRobotRig rig(robot_args({"--at-rest"}));  // the leg at rest, as the stub PLC starts it
   ASSERT_TRUE(rig.start());
   auto args = plc_args(rig, scenario);
   for (const char* a : {"--cycles", "20", "--json"}) args.push_back(a);
@@ -215,7 +226,7 @@ TEST(SessionOverTcp, ServerKilledMidTrainingLatchesSavesAndExitsNamingTheCause) 
   Scratch s("rlc_session_kill");
   const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
-  VirtualRobotRig rig;
+  VirtualRobotRig rig(robot_args({}));
   ASSERT_TRUE(rig.start());
   auto args = plc_args(rig, scenario);
   for (const char* a : {"--cycles", "50", "--ramp-s", "1"}) args.push_back(a);
@@ -282,7 +293,7 @@ TEST(SessionOverTcp, FrozenPlcGetsOnlyThePreloadAndTheSessionExitsNamingTheCause
   Scratch s("rlc_session_frozen");
   const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
-  VirtualRobotRig rig({"--freeze-feedback-after", "0"});
+  VirtualRobotRig rig(robot_args({"--freeze-feedback-after", "0"}));
   ASSERT_TRUE(rig.start());
   auto args = plc_args(rig, scenario);
   args.insert(args.end(), {"--out", s.dir.string()});
@@ -371,7 +382,7 @@ TEST(SessionOverTcp, TwoSessionsInARowTheSecondTrainsWithNoOperatorAction) {
   Scratch s("rlc_session_twice");
   const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
-  VirtualRobotRig rig({"--at-rest", "--watchdog"});
+  VirtualRobotRig rig(robot_args({"--at-rest", "--watchdog"}));
   ASSERT_TRUE(rig.start());
   for (int run = 0; run < 2; ++run) {
     auto args = plc_args(rig, scenario);
@@ -395,7 +406,7 @@ TEST(SessionOverTcp, KillNineMidTrainingLeavesASafePlcAParsableLogAndTheProfile)
   Scratch s("rlc_session_kill9");
   const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
-  VirtualRobotRig rig({"--at-rest", "--watchdog"});
+  VirtualRobotRig rig(robot_args({"--at-rest", "--watchdog"}));
   ASSERT_TRUE(rig.start());
   const std::string profile = s.file("p.rlcprof");
   {
@@ -415,23 +426,25 @@ TEST(SessionOverTcp, KillNineMidTrainingLeavesASafePlcAParsableLogAndTheProfile)
   }
   // The PLC side: safe state within the 100 ms written with every command
   // (the robot polls every ~0.3 ms: 5 ms allowance for the poll and the load;
-  // in lockstep the plant period after the last command, 1 ms, counts too).
+  // in lockstep the plant period after the last command, 2 ms, counts too).
   std::optional<std::pair<double, long>> wd;
   const auto until = std::chrono::steady_clock::now() + 5s;
   while (!(wd = watchdog_line(rig.robot.stderr_text())) && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(20ms);
   ASSERT_TRUE(wd.has_value()) << rig.robot.stderr_text();
-  EXPECT_GE(wd->first, 99.0);
+  // Wall time from the last command: 100 ms less the plant period it already
+  // stepped on, less 1 ms of clock granularity.
+  EXPECT_GE(wd->first, 100.0 - 2.0 - 1.0);
   EXPECT_LE(wd->first, 105.0);
   std::printf("kill -9: PLC watchdog safe state %.1f ms after the last command\n", wd->first);
   // The log: the .partial file parses row by row, and its last period is at
-  // most 1 s (1000 periods) before the plant's last period (lockstep: one
-  // plant period per command period).
+  // most 1 s (kPeriodsPerSecond periods) before the plant's last period
+  // (lockstep: one plant period per command period).
   const std::string partial = read_text(s.file("session_log.csv.partial"));
   const LogCheck log = check_log(partial);
   EXPECT_EQ(log.bad_row, 0u) << "row " << log.bad_row << " does not parse";
-  ASSERT_GT(log.rows, 1000u);
-  EXPECT_GE(log.last_period, wd->second - 1000) << "plant period " << wd->second;
+  ASSERT_GT(log.rows, std::size_t(kPeriodsPerSecond));
+  EXPECT_GE(log.last_period, wd->second - kPeriodsPerSecond) << "plant period " << wd->second;
   EXPECT_LE(log.last_period, wd->second);
   // The profile of the last completed cycle: complete, for this patient.
   const LearnedProfile lp = load_profile(profile);
@@ -461,7 +474,7 @@ TEST(SessionOverTcp, NotReferencedNoTorqueAndCtrlCEndsWithinOneSecond) {
   Scratch s("rlc_session_unreferenced");
   const std::string scenario = tcp_scenario(s);
   ASSERT_FALSE(scenario.empty());
-  VirtualRobotRig rig({"--at-rest", "--unreferenced"});
+  VirtualRobotRig rig(robot_args({"--at-rest", "--unreferenced"}));
   ASSERT_TRUE(rig.start());
   PlcLoopProcess p(s, plc_args(rig, scenario));
   S7ClientConfig c;

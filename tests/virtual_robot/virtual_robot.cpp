@@ -4,7 +4,7 @@
 //   rlc_virtual_robot --port P [--host 127.0.0.1] [--command-db 100] [--feedback-db 101]
 //                     [--max-periods N] [--realtime] [--idle-timeout-s S]
 //                     [--freeze-feedback-after N] [--at-rest] [--bilateral]
-//                     [--watchdog] [--unreferenced]
+//                     [--watchdog] [--unreferenced] [--period-us US]
 //
 // Design (why two processes): the S7 server is the node-snap7 test server
 // (tests/transport/snap7_server/server.js), i.e. real Snap7 server code, not a
@@ -48,13 +48,15 @@
 // "watchdog: safe state after X ms without a new command, plant period N" goes
 // to stderr and the feedback shows fault bit 17 (the next session must reset).
 // --unreferenced: the drives never report referenced (status bit 7 clear).
+// --period-us US: plant time per command period, the controller's dt (default
+// 1000; the session tests over TCP run at 2000, see test_session_over_tcp.cpp).
 #include <rlc/control/presets.hpp>
 #include <rlc/model/leg_model.hpp>
 #include <rlc/trajectory/trajectory.hpp>
 #include <rlc/transport/s7/big_endian.hpp>
-#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
 #include <rlc/transport/s7/data_block_codec.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
+#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
 #include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include <chrono>
@@ -80,6 +82,7 @@ struct Options {
   int command_db{100};
   int feedback_db{101};
   long long max_periods{3'600'000};  // one hour of plant time at 1 kHz
+  long long period_us{1000};         // plant time per command period (the loop's dt)
   bool realtime{false};
   double idle_timeout_s{10.0};
   long long freeze_after{-1};
@@ -124,6 +127,8 @@ Options parse(int argc, char** argv) {
       o.command_db = static_cast<int>(parse_int(a, value(), 1, 65535));
     } else if (a == "--feedback-db") {
       o.feedback_db = static_cast<int>(parse_int(a, value(), 1, 65535));
+    } else if (a == "--period-us") {
+      o.period_us = parse_int(a, value(), 500, 20'000);
     } else if (a == "--max-periods") {
       o.max_periods = parse_int(a, value(), 1, 1'000'000'000);
     } else if (a == "--idle-timeout-s") {
@@ -153,9 +158,11 @@ Options parse(int argc, char** argv) {
 /// The default scenario's plant, started on the gait at phase 0 with its
 /// velocity (as the in-process loop tests start it), or at rest (`at_rest`:
 /// as a session's stub PLC starts it, rlc/scenario/session.hpp).
-rlc::SimulatedPlcConfig<double> default_plant(bool at_rest, double phase = 0.0) {
+rlc::SimulatedPlcConfig<double> default_plant(const Options& o, double phase = 0.0) {
+  const bool at_rest = o.at_rest;
   const auto gait = rlc::presets::paper_gait<double>();
   rlc::SimulatedPlcConfig<double> c;
+  c.period_s = double(o.period_us) * 1e-6;
   c.omega_rad_s = gait.omega_rad_s();
   c.start_phase = phase;
   const auto start = gait.at_phase(phase, 1.0);
@@ -238,11 +245,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (o.bilateral) {
-    rlc::BilateralSimulatedPlc<double> plc(default_plant(o.at_rest), {},
-                                           default_plant(o.at_rest, 0.5), {});
+    rlc::BilateralSimulatedPlc<double> plc(default_plant(o), {}, default_plant(o, 0.5), {});
     return serve(o, client, plc);
   }
-  rlc::SimulatedPlc<double> plc(default_plant(o.at_rest));
+  rlc::SimulatedPlc<double> plc(default_plant(o));
   plc.enable_watchdog(o.watchdog);
   plc.set_referenced(!o.unreferenced);
   return serve(o, client, plc);
@@ -275,7 +281,7 @@ int serve(const Options& o, rlc::S7Client& client, Plc& plc) {
   while (periods < o.max_periods) {
     if (g_stop) return 0;
     if (o.realtime) {
-      next_period += 1ms;
+      next_period += std::chrono::microseconds(o.period_us);
       std::this_thread::sleep_until(next_period);
     }
     if (const auto s = client.read_db(cmd_db, 0, cmd_bytes, Clock::now() + 1s);
