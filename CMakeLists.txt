@@ -74,8 +74,11 @@ add_library(rlc_project_options INTERFACE)
 target_compile_options(rlc_project_options INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${RLC_WERROR}>:-Werror>)
 if(RLC_SANITIZE)
+  # -O1 -g1 (line tables only): ASan's recommended level, and the build takes
+  # less than half the time of -O2 -g, which CI's budget needs; reports still
+  # name file and line.
   target_compile_options(rlc_project_options INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g1)
   target_link_options(rlc_project_options INTERFACE -fsanitize=address,undefined)
 endif()
 
