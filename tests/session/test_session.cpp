@@ -153,13 +153,15 @@ TEST(Session, SoftStopAndStartReverseTheRampWithoutAStep) {
   });
 }
 
-// From a posture 10° off the gait (both joints) the soft start reaches
+// From a posture 20° off the gait (both joints: beyond the 15° tracking-error
+// limit, as a leg where the previous session left it) the soft start reaches
 // training with no fault, below the torque and velocity limits throughout.
-TEST(Session, SoftStartFromTenDegreesOffTheGaitReachesTrainingWithoutALimitFault) {
+TEST(Session, SoftStartFromTwentyDegreesOffTheGaitReachesTrainingWithoutALimitFault) {
   const Scenario sc = test::session_scenario();
   const auto gait = sc.joint_trajectory();
   const Eigen::Vector2d off = Eigen::Vector2d(gait.at_phase(0.0, 1.0).position) +
-                              Eigen::Vector2d::Constant(deg_to_rad(10.0));
+                              Eigen::Vector2d::Constant(deg_to_rad(20.0));
+  ASSERT_GT(deg_to_rad(20.0), sc.supervisor_config().max_tracking_error_rad.maxCoeff());
   Plc plc(simulated_plc_config(sc, off), sc.disturbance_model());
   const auto limits = sc.supervisor_config();
   test::with_rlc_session(sc, plc, SessionConfig{}, [&](auto& s) {
@@ -178,7 +180,7 @@ TEST(Session, SoftStartFromTenDegreesOffTheGaitReachesTrainingWithoutALimitFault
       }
     }
     EXPECT_EQ(s.state(), SessionState::kTraining);
-    // The ramp began at the measured posture, 10° off the gait.
+    // The ramp began at the measured posture, 20° off the gait.
     EXPECT_NEAR(s.rest_position_rad()[0], off[0], deg_to_rad(1.0));
     EXPECT_LT(max_torque_ratio, 1.0);
     EXPECT_LT(max_velocity_ratio, 1.0);
@@ -186,7 +188,7 @@ TEST(Session, SoftStartFromTenDegreesOffTheGaitReachesTrainingWithoutALimitFault
     const long more = long(2 * gait.period_s() / sc.simulation.dt_s);
     for (long k = 0; k < more; ++k) ASSERT_NE(s.step().state, SessionState::kFault);
     std::printf(
-        "soft start from 10 deg off: %ld periods, max |tau|/limit %.3f, max |dtheta|/limit %.3f\n",
+        "soft start from 20 deg off: %ld periods, max |tau|/limit %.3f, max |dtheta|/limit %.3f\n",
         periods, max_torque_ratio, max_velocity_ratio);
   });
 }

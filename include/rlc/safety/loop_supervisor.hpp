@@ -149,7 +149,10 @@ class LoopSafetySupervisor {
       }
     }
     fb.data_invalid = r.check == FeedbackCheck::kLegInvalid;
-    fb.desired_position_rad = r.desired_position_rad;
+    // At rest (hold) nothing is tracked: the posture is its own reference, so a
+    // leg resting away from the last reference (e.g. where the previous session
+    // left it) is not a tracking error in the first period of the next one.
+    fb.desired_position_rad = hold_ ? r.position_rad : r.desired_position_rad;
     SafetyVerdict v = core_.check_feedback(fb);
     if (r.check == FeedbackCheck::kOk && !r.first_period && have_first_sequence_ && r.block &&
         static_cast<std::uint32_t>(r.block->sequence_echo) -
