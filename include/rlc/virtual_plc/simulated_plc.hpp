@@ -166,7 +166,7 @@ class SimulatedPlc {
   /// wire.
   [[nodiscard]] TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
                                               Deadline /*deadline*/) noexcept {
-    if (commands_ > 0) integrate_period();
+    if (commands_ > 0 && !at_rest_) integrate_period();
     ++cycle_counter_;
     advance_program(cfg_.period_s);
     const bool update = echo_every_ <= 1 || (offered_++ % std::uint64_t(echo_every_)) == 0;
@@ -216,6 +216,13 @@ class SimulatedPlc {
   void set_rope_slack(int rope, bool slack) noexcept {
     if (rope >= 0 && rope < kRopesPerLeg) slack_[rope] = slack;
     apply_mode();
+  }
+  /// The leg rests (true): it stops where it is and read_feedback does not
+  /// integrate it — a patient's leg in the robot while no drive is in torque
+  /// (VirtualCpu sets it: the stand-in has no position-controlled drives).
+  void set_leg_at_rest(bool on) noexcept {
+    if (on && !at_rest_) plant_.set_state(plant_.position_rad(), Vector2::Zero());
+    at_rest_ = on;
   }
   /// Status bits 7 (referenced) and 1 (drives enabled): torque only with both.
   void set_referenced(bool on) noexcept {
@@ -404,7 +411,7 @@ class SimulatedPlc {
   std::uint32_t fault_bits_{0};
   std::uint64_t commands_{0};
   bool clamped_{false};
-  bool frozen_{false};
+  bool frozen_{false}, at_rest_{false};
   bool estop_{false};
   int drop_replies_{0};
   int drop_commands_{0};
