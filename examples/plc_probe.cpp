@@ -7,7 +7,10 @@
 // the RECOMMENDED CONTROL PERIOD: the session must finish the read within
 // 0.45 dt and write + read within 0.9 dt (SessionConfig::io_periods = 0.9), so
 // dt = the smallest whole millisecond with p99(read) <= 0.45 dt and
-// p99(write + read) <= 0.9 dt.
+// p99(write + read) <= 0.9 dt. It also measures the PLC's cycle (the feedback's
+// cycle_counter over the reads) and prints the prediction horizon the README
+// gives for a slow link: the larger of the write's median and one PLC cycle,
+// plus one cycle (loop.prediction_horizon_s, with loop.plc_cycle_s = the cycle).
 //
 // SAFETY: the only command written is idle (layout_version 2, mode 0, no leg
 // enabled, fault_bits 0, every tension 0.0, watchdog_ms 100, the sequence +1
@@ -22,6 +25,7 @@
 //
 // Exit code 0: measured. 1: connect failed, the PLC is busy, a first feedback
 // read failed, or more than 1 % of a measurement's calls failed. 2: bad flags.
+#include <rlc/control/presets.hpp>
 #include <rlc/transport/s7/big_endian.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
 
@@ -33,7 +37,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <thread>
+#include <utility>
 #include <vector>
 
 using namespace rlc;
@@ -44,7 +50,8 @@ namespace {
 
 constexpr std::size_t kCommandBytes = 64, kFeedbackV2 = 152, kFeedbackV1 = 148;
 constexpr double kIoPeriods = 0.9;  // SessionConfig::io_periods: write by 0.9 dt, read by half
-constexpr int kMaxDtMs = 20;        // the controllers' max_dt_s (presets::tuned_default)
+// The default gains' longest period (presets::tuned_default), in ms.
+const int kMaxDtMs = int(std::lround(presets::tuned_default<double>().max_dt_s * 1e3));
 constexpr auto kCallTimeout = 1000ms;
 
 /// The safe command: idle, no leg, no tension; only the heartbeat moves.
@@ -195,9 +202,15 @@ int run(int argc, char** argv) {
     encode_idle_command(cmd.data(), ++sequence);
     return plc.write_db(dbc, 0, cmd, deadline());
   };
+  // The PLC's cycle: its cycle_counter between the first and the last read.
+  std::optional<std::pair<TransportClock::time_point, std::int32_t>> first_count, last_count;
   const auto read = [&] {
     const TransportStatus s = read_fb();
     if (s == TransportStatus::kOk && torque_or_hold(fb.data())) busy = true;
+    if (s == TransportStatus::kOk) {
+      last_count = {TransportClock::now(), be::get_i32(fb.data() + 8)};
+      if (!first_count) first_count = last_count;
+    }
     return s;
   };
   std::array<Series, 3> m{Series{"write"}, Series{"read"}, Series{"write_read"}};
@@ -222,6 +235,13 @@ int run(int argc, char** argv) {
   const double p99_read = m[1].percentile(99), p99_pair = m[2].percentile(99);
   int dt = 1;
   while (!(p99_read <= kIoPeriods / 2 * dt && p99_pair <= kIoPeriods * dt)) ++dt;
+  // Cycles counted over the whole probe (wrap-safe); 0 when the counter stood still.
+  const auto counted = static_cast<std::uint32_t>(last_count->second) -
+                       static_cast<std::uint32_t>(first_count->second);
+  const double span_ms =
+      std::chrono::duration<double, std::milli>(last_count->first - first_count->first).count();
+  const double cycle_ms = counted > 0 ? span_ms / double(counted) : 0.0;
+  const double horizon_ms = std::max(m[0].percentile(50), cycle_ms) + cycle_ms;
   if (as_json) {
     json out = {{"plc",
                  {{"host", host},
@@ -238,6 +258,8 @@ int run(int argc, char** argv) {
                 {"percentiles", "nearest_rank"},
                 {"measurements", json::object()},
                 {"recommended_period_ms", dt},
+                {"plc_cycle_ms", cycle_ms},
+                {"recommended_prediction_horizon_ms", horizon_ms},
                 {"max_dt_ms", kMaxDtMs},
                 {"exceeds_max_dt", dt > kMaxDtMs}};
     for (const auto& s : m)
@@ -262,6 +284,14 @@ int run(int argc, char** argv) {
         "session reads by 0.45 dt and writes by 0.9 dt, SessionConfig::io_periods = "
         "0.9)\n",
         dt, p99_read, kIoPeriods / 2 * dt, p99_pair, kIoPeriods * dt);
+    if (cycle_ms > 0)
+      std::printf(
+          "PLC CYCLE: %.3f ms (cycle_counter +%u in %.0f ms). Above a 5 ms period predict the "
+          "state over the link: loop.prediction_horizon_s = %.4f (max(write median, cycle) + "
+          "cycle), loop.plc_cycle_s = %.4f\n",
+          cycle_ms, unsigned(counted), span_ms, horizon_ms * 1e-3, cycle_ms * 1e-3);
+    else
+      std::printf("PLC CYCLE: unknown (cycle_counter did not move: is the PLC program running?)\n");
   }
   if (dt > kMaxDtMs)
     std::fprintf(stderr,

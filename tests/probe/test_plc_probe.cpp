@@ -137,7 +137,8 @@ TEST(PlcProbe, JsonHasThreeMeasurementsAndAConsistentPeriod) {
   if (dt > 1) {
     EXPECT_FALSE(fits(dt - 1)) << dt;
   }
-  EXPECT_EQ(r.err.empty(), dt <= 20) << r.err;  // the warning above max_dt_s only
+  EXPECT_EQ(r.err.empty(), dt <= 10) << r.err;  // the warning above max_dt_s (10 ms) only
+  EXPECT_EQ(j["plc_cycle_ms"], 0.0);  // the test server has no PLC program: no cycle counter
 }
 
 TEST(PlcProbe, WritesOnlyTheIdleCommand) {
