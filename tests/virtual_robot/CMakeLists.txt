@@ -59,3 +59,20 @@ if(TARGET rlc::scenario)
     RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>")
   target_compile_options(test_bilateral_over_tcp PRIVATE -O2)
 endif()
+
+# The virtual S7-1200 executable (examples/virtual_s7_1200, built when Snap7's
+# sources are installed) driven by plc_loop over TCP in real time.
+if(TARGET plc_loop AND TARGET virtual_s7_1200)
+  rlc_add_test(test_virtual_s7_1200_over_tcp SOURCES test_virtual_s7_1200_over_tcp.cpp
+               LABELS virtual_robot session plc LIBS nlohmann_json::nlohmann_json
+               PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  add_dependencies(test_virtual_s7_1200_over_tcp virtual_s7_1200 plc_loop plc_probe)
+  target_compile_definitions(test_virtual_s7_1200_over_tcp PRIVATE
+    RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
+    RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
+    RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>"
+    RLC_VIRTUAL_S7_1200_EXE="$<TARGET_FILE:virtual_s7_1200>"
+    RLC_PLC_PROBE_EXE="$<TARGET_FILE:plc_probe>"
+    RLC_PLC_LOOP_EXE="$<TARGET_FILE:plc_loop>"
+    RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
+endif()

@@ -2,6 +2,7 @@
 // against the virtual robot (node-snap7 server + the leg plant process) over
 // TCP: convergence like the in-process stub, a server killed mid-training, a
 // frozen PLC. plc_loop is paced at 1 kHz in real time here.
+#include "plc_loop_process.hpp"
 #include "virtual_robot_process.hpp"
 
 #include <gtest/gtest.h>
@@ -28,38 +29,13 @@ namespace {
 using namespace std::chrono_literals;
 using namespace rlc;
 using nlohmann::json;
+using test::lines_of;
+using test::PlcLoopProcess;
+using test::read_text;
+using test::Scratch;
+using test::training_rms;
 using test::VirtualRobotRig;
 namespace fs = std::filesystem;
-
-const std::string kPlcLoop = RLC_PLC_LOOP_EXE;
-
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& name)
-      : dir(fs::temp_directory_path() / (name + "." + std::to_string(::getpid()))) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string file(const std::string& n) const { return (dir / n).string(); }
-};
-
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream s(text);
-  for (std::string l; std::getline(s, l);) out.push_back(l);
-  return out;
-}
 
 /// Stale-feedback window of the TCP scenario (periods bridged before the fault).
 constexpr int kStaleWindow = 50;
@@ -84,41 +60,6 @@ std::string tcp_scenario(const Scratch& s) {
   return path;
 }
 
-/// plc_loop running as a child process, stdout and stderr to files.
-struct PlcLoopProcess {
-  pid_t pid{-1};
-  std::string out, err;
-  PlcLoopProcess(const Scratch& s, std::vector<std::string> args)
-      : out(s.file("stdout.txt")), err(s.file("stderr.txt")) {
-    args.insert(args.begin(), kPlcLoop);
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid = test::spawn_child(std::move(args), o, e, {});
-    ::close(o);
-    ::close(e);
-  }
-  ~PlcLoopProcess() {
-    if (pid > 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-  }
-  /// Exit code, or -1 when it did not exit within `timeout` (then killed).
-  int wait(std::chrono::seconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < until) {
-      const pid_t r = ::waitpid(pid, &status, WNOHANG);
-      if (r == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
-};
-
 // The node server's round trips sometimes exceed a 1 ms period on a shared
 // CI machine: the transport deadlines get 20 periods, the read waits for the
 // echo of the last command (the lockstep robot steps its plant once per
@@ -141,14 +82,6 @@ std::vector<std::string> plc_args(const VirtualRobotRig& rig, const std::string&
   a.insert(a.end(), {"--db-feedback", std::to_string(VirtualRobotRig::kFeedbackDb)});
   a.insert(a.end(), {"--io-periods", "20", "--max-deadline-misses", "1000000", "--await-echo"});
   return a;
-}
-
-std::vector<std::array<double, 2>> training_rms(const json& j) {
-  std::vector<std::array<double, 2>> out;
-  for (const auto& c : j.at("cycles"))
-    if (c.at("state") == "training")
-      out.push_back({c["pos_rms_rad"][0].get<double>(), c["pos_rms_rad"][1].get<double>()});
-  return out;
 }
 
 // Column `name` of a session log header line.

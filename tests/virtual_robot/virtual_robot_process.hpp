@@ -1,5 +1,6 @@
-// Starts/stops rlc_virtual_robot for the tests: a free loopback port, the
-// "ready" line, its stderr and exit status, all with deadlines (never hangs).
+// Starts/stops rlc_virtual_robot (or another stand-in that prints "ready",
+// e.g. virtual_s7_1200) for the tests: a free loopback port, the "ready"
+// line, its stderr and exit status, all with deadlines (never hangs).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -32,7 +33,9 @@ namespace rlc::test {
 
 class VirtualRobotProcess {
  public:
-  explicit VirtualRobotProcess(std::vector<std::string> args) : args_(std::move(args)) {}
+  explicit VirtualRobotProcess(std::vector<std::string> args,
+                               std::string exe = RLC_VIRTUAL_ROBOT_EXE)
+      : exe_(std::move(exe)), args_(std::move(args)) {}
   ~VirtualRobotProcess() { kill_hard(); }
   VirtualRobotProcess(const VirtualRobotProcess&) = delete;
   VirtualRobotProcess& operator=(const VirtualRobotProcess&) = delete;
@@ -41,7 +44,7 @@ class VirtualRobotProcess {
   ::testing::AssertionResult start(std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
     int out[2], err[2];
     if (::pipe(out) != 0 || ::pipe(err) != 0) return ::testing::AssertionFailure() << "pipe";
-    std::vector<std::string> a = {RLC_VIRTUAL_ROBOT_EXE};
+    std::vector<std::string> a = {exe_};
     a.insert(a.end(), args_.begin(), args_.end());
     pid_ = spawn_child(std::move(a), out[1], err[1], {out[0], out[1], err[0], err[1]});
     ::close(out[1]);
@@ -53,8 +56,8 @@ class VirtualRobotProcess {
     ::close(out[0]);
     if (!ready) {
       kill_hard();
-      return ::testing::AssertionFailure() << "rlc_virtual_robot did not print 'ready'; stdout '"
-                                           << got << "' stderr '" << stderr_text() << "'";
+      return ::testing::AssertionFailure() << exe_ << " did not print 'ready'; stdout '" << got
+                                           << "' stderr '" << stderr_text() << "'";
     }
     return ::testing::AssertionSuccess();
   }
@@ -113,6 +116,7 @@ class VirtualRobotProcess {
       err_.append(buf, static_cast<std::size_t>(n));
   }
 
+  std::string exe_;
   std::vector<std::string> args_;
   pid_t pid_{-1};
   int err_fd_{-1};
