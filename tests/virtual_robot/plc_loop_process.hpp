@@ -19,10 +19,11 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
-#ifndef RLC_PLC_LOOP_EXE
-#error "RLC_PLC_LOOP_EXE must name the plc_loop executable"
+#if !defined(RLC_PLC_LOOP_EXE) || !defined(RLC_SCENARIO_DIR)
+#error "RLC_PLC_LOOP_EXE and RLC_SCENARIO_DIR must name plc_loop and examples/scenarios"
 #endif
 
 namespace rlc::test {
@@ -54,6 +55,22 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   std::stringstream s(text);
   for (std::string l; std::getline(s, l);) out.push_back(l);
   return out;
+}
+
+/// `examples/scenarios/default.toml` with each `from` text replaced by its
+/// `to`, written to `s`/`name`; the empty string when a `from` is missing.
+inline std::string edited_default_scenario(
+    const Scratch& s, const std::string& name,
+    const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) return {};
+    text.replace(at, from.size(), to);
+  }
+  const std::string path = s.file(name);
+  std::ofstream(path) << text;
+  return path;
 }
 
 /// plc_loop running as a child process, stdout and stderr to files.

@@ -46,18 +46,11 @@ constexpr int kStaleWindow = 50;
 /// (the node server and the robot are not real-time processes; a real PLC's
 /// window is the scenario's 2).
 std::string tcp_scenario(const Scratch& s) {
-  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"max_sequence_lag = 0", "max_sequence_lag = 1"},
-        {"dt_s = 0.001 ", "dt_s = 0.002 "},
-        {"max_stale_periods = 2", "max_stale_periods = " + std::to_string(kStaleWindow)}}) {
-    const auto at = text.find(from);
-    if (at == std::string::npos) return {};
-    text.replace(at, from.size(), to);
-  }
-  const std::string path = s.file("tcp.toml");
-  std::ofstream(path) << text;
-  return path;
+  return test::edited_default_scenario(
+      s, "tcp.toml",
+      {{"max_sequence_lag = 0", "max_sequence_lag = 1"},
+       {"dt_s = 0.001 ", "dt_s = 0.002 "},
+       {"max_stale_periods = 2", "max_stale_periods = " + std::to_string(kStaleWindow)}});
 }
 
 // The node server's round trips sometimes exceed a 1 ms period on a shared

@@ -58,18 +58,11 @@ struct VirtualPlc {
 /// cycle (README "On the robot": horizon = write job + one PLC cycle = 3 ms),
 /// a missed echo bridged by the last command for two periods (20 ms).
 std::string slow_link_scenario(const Scratch& s) {
-  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"dt_s = 0.001 ", "dt_s = 0.010 "},
-        {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
-        {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.020 "}}) {
-    const auto at = text.find(from);
-    if (at == std::string::npos) return {};
-    text.replace(at, from.size(), to);
-  }
-  const std::string path = s.file("slow_link.toml");
-  std::ofstream(path) << text;
-  return path;
+  return rlc::test::edited_default_scenario(
+      s, "slow_link.toml",
+      {{"dt_s = 0.001 ", "dt_s = 0.010 "},
+       {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
+       {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.020 "}});
 }
 
 const std::vector<std::string> kTwoMillisecondLink = {"--job-median-ms", "2", "--scan-ms", "1"};
