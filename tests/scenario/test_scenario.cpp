@@ -17,6 +17,8 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
+#include <tuple>
 
 namespace {
 
@@ -82,7 +84,7 @@ Scenario kitchen_sink() {
   s.safety.position_margin_rad << 0.03, 0.02;
   s.safety.max_velocity_rad_s << 3.5, 5.5;
   s.safety.max_torque_nm << 55.0, 35.0;
-  s.safety.max_stale_periods = 0;
+  s.safety.max_stale_s = 0;
   s.safety.max_infeasible_periods = 100;
   s.safety.check_plc_status = false;
   s.loop.max_speed_factor = 1.5;
@@ -334,6 +336,41 @@ TEST(ScenarioParse, TrackingErrorLimitHasOneHome) {
                 std::string::npos)
           << e.what();
     }
+  }
+}
+
+// The stale window is set in seconds: the supervisor bridges the whole
+// periods within it, so a change of period keeps the window's time. Values on
+// and just off a whole number of periods, and the old key refused by name.
+TEST(ScenarioParse, StaleWindowIsTheWholePeriodsWithinMaxStaleS) {
+  const std::string head = "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70.0\n";
+  EXPECT_EQ(Scenario::builtin_default().supervisor_config().max_stale_periods, 2);
+  for (const auto& [dt, stale, periods] : {std::tuple{0.001, 0.002, 2},
+                                           {0.01, 0.02, 2},
+                                           {0.01, 0.03, 3},
+                                           {0.01, 0.0299, 2},
+                                           {0.01, 0.015, 1},
+                                           {0.01, 0.0099, 0},
+                                           {0.002, 0.1, 50},
+                                           {0.005, 0.0, 0}}) {
+    const Scenario s = parse_scenario(head + "[simulation]\ndt_s = " + std::to_string(dt) +
+                                      "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\n");
+    EXPECT_EQ(s.supervisor_config().max_stale_periods, periods) << dt << " " << stale;
+  }
+  for (const char* bad : {"-0.001", "nan", "61.0"}) {
+    try {
+      (void)parse_scenario(head + "[safety]\nmax_stale_s = " + std::string(bad) + "\n");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("safety.max_stale_s"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    (void)parse_scenario(head + "[safety]\nmax_stale_periods = 2\n");
+    ADD_FAILURE() << "the old key was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("moved to safety.max_stale_s"), std::string::npos)
+        << e.what();
   }
 }
 

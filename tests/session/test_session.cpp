@@ -262,7 +262,7 @@ TEST(Session, FrozenPlcGetsOnlyThePreloadAndLatchesWithinTheWatchdogWindow) {
   test::with_rlc_session(sc, plc, SessionConfig{}, [&](auto& s) {
     ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
     const double t_min = sc.tension_limits().min_n[0];
-    const int window = sc.safety.max_stale_periods;
+    const int window = sc.supervisor_config().max_stale_periods;
     int latched_at = -1;
     for (int k = 0; k < 50; ++k) {
       const auto r = s.step();

@@ -63,7 +63,7 @@ TEST(SessionPlc, TornFeedbackBeyondTheWindowLatchesFeedbackTimeout) {
     ASSERT_TRUE(start_training(s));
     plc.tear_reads(1000);
     const long n = periods_to(s, SessionState::kFault);
-    EXPECT_EQ(n, sc.safety.max_stale_periods + 1);
+    EXPECT_EQ(n, sc.supervisor_config().max_stale_periods + 1);
     EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kFeedbackTimeout);
     EXPECT_EQ(s.supervisor().fault().detail, int(TransportStatus::kTornBlock));
   });

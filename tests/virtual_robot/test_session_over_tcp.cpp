@@ -42,7 +42,7 @@ constexpr int kStaleWindow = 50;
 
 /// The default scenario for a virtual PLC on a shared machine: [loop]
 /// max_sequence_lag = 1 (the robot answers each command within a period, but a
-/// read may still see the previous echo) and [safety] max_stale_periods = 50
+/// read may still see the previous echo) and [safety] max_stale_s = 0.1 (50 periods)
 /// (the node server and the robot are not real-time processes; a real PLC's
 /// window is the scenario's 2).
 std::string tcp_scenario(const Scratch& s) {
@@ -50,7 +50,7 @@ std::string tcp_scenario(const Scratch& s) {
       s, "tcp.toml",
       {{"max_sequence_lag = 0", "max_sequence_lag = 1"},
        {"dt_s = 0.001 ", "dt_s = 0.002 "},
-       {"max_stale_periods = 2", "max_stale_periods = " + std::to_string(kStaleWindow)}});
+       {"max_stale_s = 0.002 ", "max_stale_s = " + std::to_string(kStaleWindow * 0.002) + " "}});
 }
 
 // The node server's round trips sometimes exceed a 1 ms period on a shared

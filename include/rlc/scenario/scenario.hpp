@@ -172,7 +172,11 @@ struct SafetyScenario {
   double max_position_jump_rad{presets::leg_supervisor<double>().max_position_jump_rad};
   Eigen::Vector2d max_tracking_error_rad{presets::leg_supervisor<double>().max_tracking_error_rad};
   Eigen::Vector2d max_torque_nm{presets::leg_supervisor<double>().max_torque_nm};
-  int max_stale_periods{presets::leg_supervisor<double>().max_stale_periods};
+  /// Feedback gaps bridged before the stale / timeout fault (s, [0, 60]): the
+  /// supervisor's window is the whole periods within it, floor(max_stale_s /
+  /// dt_s) (2 at the default 1 kHz). In seconds so that a change of period
+  /// keeps the window's time.
+  double max_stale_s{0.002};
   /// A missed echo repeats the last supervised command this long (s), within
   /// the stale window; the built-in default is that whole window at 1 kHz.
   double hold_last_command_s{0.002};
@@ -522,6 +526,13 @@ struct Scenario {
 
   /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
   /// tension bounds of [ropes].
+  /// safety.max_stale_s in whole periods of simulation.dt_s (the 1e-9 keeps
+  /// 0.02 / 0.01 at 2 despite rounding); 0 for a window shorter than a period.
+  int stale_window_periods() const {
+    const double periods = std::floor(safety.max_stale_s / simulation.dt_s + 1e-9);
+    return periods >= 0 && periods < 1e9 ? static_cast<int>(periods) : 0;
+  }
+
   SupervisorConfig<double, 2, 6> supervisor_config() const {
     SupervisorConfig<double, 2, 6> c;
     c.period_s = simulation.dt_s;
@@ -533,7 +544,7 @@ struct Scenario {
     c.max_tracking_error_rad = safety.max_tracking_error_rad;
     c.max_torque_nm = safety.max_torque_nm;
     c.tension = ropes.tension;
-    c.max_stale_periods = safety.max_stale_periods;
+    c.max_stale_periods = stale_window_periods();
     c.max_write_failures = safety.max_write_failures;
     c.hold_last_command_s = safety.hold_last_command_s;
     c.rope_force_tolerance_n = safety.rope_force_tolerance_n;
@@ -674,6 +685,7 @@ struct Scenario {
   /// The limits, and the desired gait inside the range of motion (the
   /// supervisor refuses it otherwise).
   void validate_safety() const {
+    require_in_range("safety.max_stale_s", safety.max_stale_s, 0.0, 60.0);
     detail::relay_config_error(
         {{"supervisor.position_limits.lower_rad", "safety.position_lower_rad"},
          {"supervisor.position_limits.upper_rad", "safety.position_upper_rad"},

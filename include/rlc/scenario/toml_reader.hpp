@@ -319,7 +319,7 @@ inline void read_safety(const Table& root, Scenario& s) {
   const auto t = root.table(
       "safety", {"position_lower_rad", "position_upper_rad", "position_margin_rad",
                  "trajectory_tolerance_rad", "max_velocity_rad_s", "max_position_jump_rad",
-                 "max_tracking_error_rad", "max_torque_nm", "max_stale_periods",
+                 "max_tracking_error_rad", "max_torque_nm", "max_stale_s", "max_stale_periods",
                  "hold_last_command_s", "rope_force_tolerance_n", "rope_force_time_s",
                  "max_write_failures", "max_infeasible_periods", "check_plc_status"});
   if (!t) return;
@@ -332,7 +332,10 @@ inline void read_safety(const Table& root, Scenario& s) {
   t->number("max_position_jump_rad", d.max_position_jump_rad);
   t->vector("max_tracking_error_rad", d.max_tracking_error_rad, kJoints);
   t->vector("max_torque_nm", d.max_torque_nm, kJoints);
-  t->integer("max_stale_periods", d.max_stale_periods);
+  t->number("max_stale_s", d.max_stale_s);
+  t->forbid("max_stale_periods",
+            "moved to safety.max_stale_s (seconds, not periods: the window keeps its time when "
+            "simulation.dt_s changes; 2 periods at 1 ms = 0.002)");
   t->number("hold_last_command_s", d.hold_last_command_s);
   t->number("rope_force_tolerance_n", d.rope_force_tolerance_n);
   t->number("rope_force_time_s", d.rope_force_time_s);

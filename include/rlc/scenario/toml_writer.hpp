@@ -301,7 +301,7 @@ inline std::string to_toml(const Scenario& s) {
   w.key("max_position_jump_rad", toml_float(sf.max_position_jump_rad), "sensor spike");
   w.key("max_tracking_error_rad", toml_array(sf.max_tracking_error_rad));
   w.key("max_torque_nm", toml_array(sf.max_torque_nm));
-  w.key("max_stale_periods", std::to_string(sf.max_stale_periods), "bridged feedback gaps");
+  w.key("max_stale_s", toml_float(sf.max_stale_s), "bridged feedback gaps (s)");
   w.key("hold_last_command_s", toml_float(sf.hold_last_command_s),
         "missed echo: repeat the last command");
   w.key("rope_force_tolerance_n", toml_float(sf.rope_force_tolerance_n),
