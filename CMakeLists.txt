@@ -68,6 +68,11 @@ if(TARGET mujoco::mujoco)
 endif()
 message(STATUS "rlc: components ${RLC_COMPONENTS}")
 
+# Tests and examples that simulate many gait cycles run optimised in every
+# build, assertions on; line tables only (-g1), which halves their compile
+# time against -g (CI's budget) and still gives file:line in a debugger.
+set(RLC_OPTIMISED -O2 -g1)
+
 # Warning and sanitizer flags for everything this project builds itself
 # (never propagated to users of the installed package).
 add_library(rlc_project_options INTERFACE)

@@ -18,7 +18,7 @@ function(rlc_add_example name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE rlc::rlc rlc_project_options CLI11::CLI11 ${ARG_LIBS})
   # Examples are simulations people run: optimised even in a Debug tree.
-  target_compile_options(${name} PRIVATE $<$<CONFIG:Debug>:-O2>)
+  target_compile_options(${name} PRIVATE "$<$<CONFIG:Debug>:${RLC_OPTIMISED}>")
 endfunction()
 
 rlc_add_example(gait_trajectory SOURCES gait_trajectory.cpp

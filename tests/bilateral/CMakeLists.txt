@@ -4,7 +4,7 @@ if(TARGET rlc::scenario)
   rlc_add_test(test_bilateral SOURCES test_bilateral.cpp LABELS bilateral LIBS rlc::scenario)
   target_compile_definitions(test_bilateral PRIVATE RLC_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
   # The 20-cycle RLC and PD runs of both legs: -O2 in every build, assertions stay on.
-  target_compile_options(test_bilateral PRIVATE -O2)
+  target_compile_options(test_bilateral PRIVATE ${RLC_OPTIMISED})
 endif()
 
 # The bilateral example end to end: per-leg cycle-20 RMS of RLC ≤ 5 % of PD's

@@ -8,6 +8,6 @@ rlc_add_test(test_cable
 # solves) and the closed-form solver against the oracle, built with
 # optimisation even in Debug so they stay within a few seconds.
 rlc_add_test(test_cable_oracle SOURCES test_oracle.cpp LABELS cable)
-target_compile_options(test_cable_oracle PRIVATE -O2)
+target_compile_options(test_cable_oracle PRIVATE ${RLC_OPTIMISED})
 rlc_add_test(test_cable_grid SOURCES test_grid.cpp test_closed_form.cpp LABELS cable)
-target_compile_options(test_cable_grid PRIVATE -O2)
+target_compile_options(test_cable_grid PRIVATE ${RLC_OPTIMISED})

@@ -7,4 +7,4 @@ rlc_add_test(test_safety SOURCES test_supervisor.cpp test_profile.cpp test_runne
 # generous timeout for sanitizer builds.
 rlc_add_test(test_safety_sim SOURCES test_closed_loop.cpp test_fault_injection.cpp LABELS safety
              PROPERTIES TIMEOUT 600)
-target_compile_options(test_safety_sim PRIVATE -O2)
+target_compile_options(test_safety_sim PRIVATE ${RLC_OPTIMISED})

@@ -3,11 +3,11 @@
 if(TARGET rlc::scenario)
   rlc_add_test(test_session SOURCES test_session.cpp test_session_parts.cpp LABELS session
                LIBS rlc::scenario PROPERTIES TIMEOUT 600)
-  target_compile_options(test_session PRIVATE -O2)
+  target_compile_options(test_session PRIVATE ${RLC_OPTIMISED})
   # The PLC's side of the contract, in process (labels plc and session).
   rlc_add_test(test_session_plc SOURCES test_session_plc.cpp LABELS plc session
                LIBS rlc::scenario PROPERTIES TIMEOUT 300)
-  target_compile_options(test_session_plc PRIVATE -O2)
+  target_compile_options(test_session_plc PRIVATE ${RLC_OPTIMISED})
 endif()
 
 # No unsupervised path to hardware: ControlLoop on S7Transport without a

@@ -7,5 +7,5 @@ rlc_add_test(test_plc_program SOURCES test_plc_program.cpp LABELS plc)
 if(TARGET rlc::scenario)
   rlc_add_test(test_virtual_s7_1200 SOURCES test_virtual_s7_1200.cpp LABELS plc session
                LIBS rlc::scenario PROPERTIES TIMEOUT 300)
-  target_compile_options(test_virtual_s7_1200 PRIVATE -O2)
+  target_compile_options(test_virtual_s7_1200 PRIVATE ${RLC_OPTIMISED})
 endif()

@@ -18,8 +18,8 @@ target_compile_definitions(test_virtual_robot PRIVATE
 # Optimised even in Debug builds (assertions stay on): 20 gait cycles are
 # 60 000 periods of TCP round trips plus the controller's own work, which at
 # -O0 does not fit the 60 s budget (see test_virtual_robot.cpp).
-target_compile_options(rlc_virtual_robot PRIVATE -O2)
-target_compile_options(test_virtual_robot PRIVATE -O2)
+target_compile_options(rlc_virtual_robot PRIVATE ${RLC_OPTIMISED})
+target_compile_options(test_virtual_robot PRIVATE ${RLC_OPTIMISED})
 
 # Bad arguments: one line on stderr and exit code 2 (before any connection).
 foreach(args "--host;10.0.0.1;--port;1" "--port;0" "--port;x" "--bogus" "" "--port;1;--max-periods")
@@ -57,7 +57,7 @@ if(TARGET rlc::scenario)
     RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
     RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
     RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>")
-  target_compile_options(test_bilateral_over_tcp PRIVATE -O2)
+  target_compile_options(test_bilateral_over_tcp PRIVATE ${RLC_OPTIMISED})
 endif()
 
 # The virtual S7-1200 executable (examples/virtual_s7_1200, built when Snap7's
