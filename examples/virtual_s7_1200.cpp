@@ -229,7 +229,8 @@ int run(int argc, char** argv) {
   app.add_option("--tail-factor", link.tail_factor, "a tail job's time over its draw (default 4)")
       ->check(examples::in_range(1.0, 100.0));
   app.add_option("--consistency-bytes", link.consistency_bytes,
-                 "bytes copied per scan; 0: a whole block at once (default 0)");
+                 "bytes copied per scan; 0: a whole block at once (default 0)")
+      ->check(examples::in_range<std::size_t>(0, 65535));
   app.add_option("--seed", link.seed, "seed of the job-time draws");
   app.add_option("--max-s", max_s, "stop after this many seconds (default 0: on SIGINT/SIGTERM)")
       ->check(examples::in_range(0.0, 1e6));

@@ -22,7 +22,8 @@ function(rlc_cli_scenario name body)
 endfunction()
 
 # --help: usage on stdout, exit 0, for every example.
-foreach(exe gait_trajectory paper_reproduction patient_sweep rope_tensions plc_loop plc_probe mujoco_plant)
+foreach(exe gait_trajectory paper_reproduction patient_sweep rope_tensions plc_loop plc_probe mujoco_plant
+            virtual_s7_1200)
   rlc_cli_case(${exe}.help 0 "Usage: ${exe}" - ${exe} --help)
 endforeach()
 
@@ -51,6 +52,14 @@ rlc_cli_case(plc_loop.rack_above_range 2 "--rack: 9 is outside \\[0, 7\\]" - plc
 rlc_cli_case(plc_loop.same_db 2 "transport.s7.feedback_db = 100: must differ from transport.s7.command_db" - plc_loop --db-command 100 --db-feedback 100)
 rlc_cli_case(rope_tensions.t_max_above_range 2 "--t-max-n: 1e9 is outside" ${o}/m rope_tensions --t-max-n 1e9 --out ${o}/m)
 rlc_cli_case(mujoco_plant.cycles_zero 2 "--cycles: 0 is outside" - mujoco_plant --cycles 0)
+set(vs virtual_s7_1200)
+rlc_cli_case(${vs}.scan_zero 2 "--scan-ms: 0 is outside \\[0.5, 100\\]" - ${vs} --scan-ms 0)
+rlc_cli_case(${vs}.job_median_text 2 "--job-median-ms: '5x' is not a number" - ${vs} --job-median-ms 5x)
+rlc_cli_case(${vs}.tail_above_one 2 "--tail-probability: 1.5 is outside" - ${vs} --tail-probability 1.5)
+rlc_cli_case(${vs}.consistency_above_block 2 "--consistency-bytes: 70000 is outside" - ${vs} --consistency-bytes 70000)
+rlc_cli_case(${vs}.same_db 2 "--db-command and --db-feedback are equal" - ${vs} --db-command 7 --db-feedback 7)
+rlc_cli_case(${vs}.missing_scenario 2 "nope.toml" - ${vs} --scenario ${cli_dir}/nope.toml)
+rlc_cli_case(${vs}.port_zero 2 "--port: 0 is outside" - ${vs} --port 0)
 
 # Output folders that cannot be used: the path and the OS reason, before simulating.
 rlc_cli_case(${pr}.out_proc 2 "cannot create output folder '/proc/x': No such file or directory" - ${pr} --out /proc/x)

@@ -1,7 +1,11 @@
 // plc_loop --plc against the virtual S7-1200 executable (examples/
 // virtual_s7_1200: the PLC program's C++ twin and the leg behind Snap7's own
 // S7 server, PUT/GET jobs timed like a real S7-1200's) over TCP, in real time:
-// the README's two-terminal walk-through as a test.
+// the README's two-terminal walk-through as a test. Real time: these cases
+// need a machine that other processes do not load (on two cores loaded by
+// stress-ng the virtual PLC's 1 ms scan starves and the session's 4.5 ms read
+// deadline is missed; SCHED_FIFO for both processes did not help on the test
+// machine, a VM: the p99 of write + read grew from 6.7 to 10 ms).
 #include "plc_loop_process.hpp"
 #include "virtual_robot_process.hpp"
 
@@ -56,13 +60,18 @@ struct VirtualPlc {
 
 /// The default scenario at a 10 ms period for a 2 ms link and a 1 ms PLC
 /// cycle (README "On the robot": horizon = write job + one PLC cycle = 3 ms),
-/// a missed echo bridged by the last command for two periods (20 ms).
+/// missed echoes and failed writes bridged by the last command for up to five
+/// periods (50 ms, half the PLC's watchdog time: the stale window, the hold
+/// and the write failures; the default 2 ms window bridges no 10 ms period).
+/// The test machine is a VM whose stalls reach a few periods.
 std::string slow_link_scenario(const Scratch& s) {
   return rlc::test::edited_default_scenario(
       s, "slow_link.toml",
       {{"dt_s = 0.001 ", "dt_s = 0.010 "},
        {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
-       {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.020 "}});
+       {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
+       {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.05 "},
+       {"max_write_failures = 2\n", "max_write_failures = 4\n"}});
 }
 
 const std::vector<std::string> kTwoMillisecondLink = {"--job-median-ms", "2", "--scan-ms", "1"};
@@ -122,6 +131,20 @@ TEST(VirtualS71200OverTcp, ProbeMeasuresTheJobsAndThePlcCycle) {
   EXPECT_NE(read_text(p.err).find("exceeds the controller's max_dt_s (10 ms)"), std::string::npos)
       << read_text(p.err);
   (void)plc.stop();
+}
+
+// A port another server holds: exit 1 and one line naming the address.
+TEST(VirtualS71200OverTcp, APortInUseExitsOneNamingTheAddress) {
+  Scratch s("rlc_vplc_port");
+  VirtualPlc first({});
+  ASSERT_TRUE(first.process.start());
+  PlcLoopProcess second(s, {"--port", std::to_string(first.port)}, RLC_VIRTUAL_S7_1200_EXE);
+  EXPECT_EQ(second.wait(5s), 1);
+  const std::string err = read_text(second.err);
+  EXPECT_NE(err.find("virtual_s7_1200: cannot listen on 127.0.0.1:" + std::to_string(first.port)),
+            std::string::npos)
+      << err;
+  (void)first.stop();
 }
 
 /// "watchdog: safe state after X ms without a new command" from the virtual PLC.
