@@ -115,11 +115,18 @@ class RealTimePlc {
     lock.unlock();
     std::this_thread::sleep_until(reply);
     std::lock_guard again(mutex_);
-    job_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    // The latest kRecentJobs times (a ring: a day-long run stays at 512 KiB).
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (job_ms_.size() < kRecentJobs)
+      job_ms_.push_back(ms);
+    else
+      job_ms_[jobs_timed_ % kRecentJobs] = ms;
+    ++jobs_timed_;
     return true;
   }
 
-  /// One line: scans, late scans, jobs and their measured median / p99 (ms).
+  /// One line: scans, late scans, jobs and the measured median / p99 (ms) of
+  /// the latest kRecentJobs.
   void print_summary() {
     std::lock_guard lock(mutex_);
     std::vector<double> ms = job_ms_;
@@ -129,9 +136,11 @@ class RealTimePlc {
     };
     std::fprintf(
         stderr,
-        "virtual_s7_1200: %llu scans, %llu late, %zu jobs, job median %.2f ms, p99 %.2f ms\n",
+        "virtual_s7_1200: %llu scans, %llu late, %zu jobs, job median %.2f ms, p99 %.2f ms, "
+        "%llu torque commands after their cycle\n",
         static_cast<unsigned long long>(cpu_.scans()), static_cast<unsigned long long>(late_scans_),
-        ms.size(), rank(0.5), rank(0.99));
+        std::size_t(jobs_timed_), rank(0.5), rank(0.99),
+        static_cast<unsigned long long>(cpu_.program().late_setpoints()));
   }
 
  private:
@@ -193,7 +202,9 @@ class RealTimePlc {
   bool stopping_{false}, watchdog_reported_{false};
   std::int32_t last_sequence_{0};
   std::uint64_t last_sequence_scan_{0}, late_scans_{0};
+  static constexpr std::size_t kRecentJobs = 65536;
   std::vector<double> job_ms_;
+  std::uint64_t jobs_timed_{0};
 };
 
 bool on_job(void* plc, bool write, int db, int start, int size, std::uint8_t* data) {

@@ -5,6 +5,7 @@
 
 #include "child_process.hpp"
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
@@ -117,6 +118,21 @@ inline std::vector<std::array<double, 2>> training_rms(const nlohmann::json& j) 
     if (c.at("state") == "training")
       out.push_back({c["pos_rms_rad"][0].get<double>(), c["pos_rms_rad"][1].get<double>()});
   return out;
+}
+
+/// Two sessions of one training cycle each (plc_loop with `args`) in a row,
+/// 500 ms apart (5x the PLC's 100 ms watchdog time with nobody writing): each
+/// ends done after its cycle, with no operator action in between.
+inline void expect_two_sessions_in_a_row(const Scratch& s, std::vector<std::string> args) {
+  for (const char* a : {"--cycles", "1", "--ramp-s", "1", "--json"}) args.push_back(a);
+  for (int run = 0; run < 2; ++run) {
+    PlcLoopProcess p(s, args);
+    ASSERT_EQ(p.wait(std::chrono::seconds(60)), 0) << "run " << run << ": " << read_text(p.err);
+    const nlohmann::json j = nlohmann::json::parse(read_text(p.out));
+    EXPECT_EQ(j.at("state"), "done") << run;
+    EXPECT_EQ(training_rms(j).size(), 1u) << run;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
 }
 
 }  // namespace rlc::test

@@ -310,16 +310,7 @@ TEST(SessionOverTcp, TwoSessionsInARowTheSecondTrainsWithNoOperatorAction) {
   ASSERT_FALSE(scenario.empty());
   VirtualRobotRig rig(robot_args({"--at-rest", "--watchdog"}));
   ASSERT_TRUE(rig.start());
-  for (int run = 0; run < 2; ++run) {
-    auto args = plc_args(rig, scenario);
-    for (const char* a : {"--cycles", "1", "--ramp-s", "1", "--json"}) args.push_back(a);
-    PlcLoopProcess p(s, args);
-    ASSERT_EQ(p.wait(60s), 0) << "run " << run << ": " << read_text(p.err);
-    const json j = json::parse(read_text(p.out));
-    EXPECT_EQ(j.at("state"), "done") << run;
-    EXPECT_EQ(training_rms(j).size(), 1u) << run;
-    std::this_thread::sleep_for(500ms);  // 5x the 100 ms watchdog time, nobody writing
-  }
+  rlc::test::expect_two_sessions_in_a_row(s, plc_args(rig, scenario));
   EXPECT_EQ(rig.robot.stderr_text().find("watchdog"), std::string::npos) << rig.robot.stderr_text();
 }
 
