@@ -1,7 +1,7 @@
 // How fast is the link to the PLC? plc_probe connects to the S7 PLC and times
-// `--exchanges` calls each of (a) writing the command block (64 bytes, DB100),
-// (b) reading the feedback block (DB101: 152 bytes, layout version 2; 148
-// bytes, version 1, when the DB is that short) and (c) a write followed by a
+// `--exchanges` calls each of (a) writing the command block (68 bytes, DB100),
+// (b) reading the feedback block (DB101: 152 bytes, layout versions 2 and 3;
+// 148 bytes, version 1, when the DB is that short) and (c) a write followed by a
 // read, one control period's I/O as the session does it, one after the other.
 // It prints the median, p99 and max of each, the failed calls by status, and
 // the RECOMMENDED CONTROL PERIOD: the session must finish the read within
@@ -12,10 +12,10 @@
 // gives for a slow link: the larger of the write's median and one PLC cycle,
 // plus one cycle (loop.prediction_horizon_s, with loop.plc_cycle_s = the cycle).
 //
-// SAFETY: the only command written is idle (layout_version 2, mode 0, no leg
-// enabled, fault_bits 0, every tension 0.0, watchdog_ms 100, the sequence +1
-// per write). Nothing is written while the PLC reports torque or hold (mode 1
-// or 2, or status_word bit 2 or 8) or while another client's commands move its
+// SAFETY: the only command written is idle (layout_version 3 by the codec,
+// mode 0, no leg enabled, fault_bits 0, every tension 0.0, watchdog_ms 100,
+// apply_at_cycle 0, the sequence +1 per write). Nothing is written while the PLC reports torque or
+// hold (mode 1 or 2, or status_word bit 2 or 8) or while another client's commands move its
 // sequence echo; a feedback read during the probe that shows torque or hold
 // stops it at once.
 //
@@ -27,6 +27,7 @@
 // read failed, or more than 1 % of a measurement's calls failed. 2: bad flags.
 #include <rlc/control/presets.hpp>
 #include <rlc/transport/s7/big_endian.hpp>
+#include <rlc/transport/s7/data_block_codec.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
 
 #include "common/cli.hpp"
@@ -48,21 +49,19 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::size_t kCommandBytes = 64, kFeedbackV2 = 152, kFeedbackV1 = 148;
+constexpr std::size_t kCommandBytes = command_layout::kSize, kFeedbackV2 = 152, kFeedbackV1 = 148;
 constexpr double kIoPeriods = 0.9;  // SessionConfig::io_periods: write by 0.9 dt, read by half
 // The default gains' longest period (presets::tuned_default), in ms.
 const int kMaxDtMs = int(std::lround(presets::tuned_default<double>().max_dt_s * 1e3));
 constexpr auto kCallTimeout = 1000ms;
 
 /// The safe command: idle, no leg, no tension; only the heartbeat moves.
-void encode_idle_command(std::uint8_t* b, std::int32_t sequence) {
-  be::put_i16(b + 0, 2);         // layout_version
-  be::put_i16(b + 2, 0);         // mode: idle
-  be::put_i32(b + 4, sequence);  // heartbeat
-  be::put_u16(b + 8, 0);         // leg_enable_mask: no leg driven
-  be::put_u16(b + 10, 100);      // watchdog_ms
-  be::put_u32(b + 12, 0);        // fault_bits
-  for (std::size_t i = 16; i < kCommandBytes; i += 4) be::put_f32(b + i, 0.0f);  // tensions
+CommandBuffer idle_command(std::int32_t sequence) {
+  CommandBlock idle;  // mode idle, no leg, tensions 0, watchdog_ms 100
+  idle.sequence = sequence;
+  CommandBuffer b{};
+  (void)encode(idle, b);  // a valid block: cannot fail
+  return b;
 }
 
 /// Feedback of a PLC that drives or holds the ropes (a session may be running).
@@ -195,11 +194,11 @@ int run(int argc, char** argv) {
   if (torque_or_hold(fb.data())) return refuse_busy();
   const int layout = be::get_i16(fb.data());
 
-  std::array<std::uint8_t, kCommandBytes> cmd{};
+  CommandBuffer cmd{};
   std::int32_t sequence = 0;
   bool busy = false;
   const auto write = [&] {
-    encode_idle_command(cmd.data(), ++sequence);
+    cmd = idle_command(++sequence);
     return plc.write_db(dbc, 0, cmd, deadline());
   };
   // The PLC's cycle: its cycle_counter between the first and the last read.

@@ -53,7 +53,7 @@ TYPED_TEST(SimulatedPlcTest, CommandGoesThroughTheDbBytes) {
   const auto& b = plc.command_bytes();
   // Header fields at the documented offsets.
   EXPECT_EQ(b[0], 0x00);
-  EXPECT_EQ(b[1], 0x02);  // layout version 2
+  EXPECT_EQ(b[1], 0x03);  // layout version 3
   EXPECT_EQ(b[3], 0x01);  // mode torque
   EXPECT_EQ(b[7], 77);    // sequence (low byte of the DINT)
   EXPECT_EQ(b[9], 0x01);  // leg 0 enabled

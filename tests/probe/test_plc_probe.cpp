@@ -1,5 +1,5 @@
 // plc_probe (examples/plc_probe.cpp) as a user runs it, against the node-snap7
-// test server on loopback (DB100:64 command, DB101:152 feedback): the three
+// test server on loopback (DB100:68 command, DB101:152 feedback): the three
 // measurements and the recommended period in its JSON, the idle command it
 // leaves in DB100, its refusal to touch a PLC in torque/hold or one another
 // client is commanding, bad flags and a closed port. Every test starts its
@@ -109,7 +109,7 @@ const char* const kBusy =
     "plc_probe: the PLC is in torque/hold mode (a session may be running); stop it first";
 
 TEST(PlcProbe, JsonHasThreeMeasurementsAndAConsistentPeriod) {
-  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 68}, {101, 152}});
   ASSERT_TRUE(server.start());
   const ProbeRun r = probe(flags(server.port(), {"--exchanges", "50", "--json"}));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -142,14 +142,14 @@ TEST(PlcProbe, JsonHasThreeMeasurementsAndAConsistentPeriod) {
 }
 
 TEST(PlcProbe, WritesOnlyTheIdleCommand) {
-  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 68}, {101, 152}});
   ASSERT_TRUE(server.start());
   const ProbeRun r = probe(flags(server.port(), {"--exchanges", "10"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("RECOMMENDED CONTROL PERIOD: "), std::string::npos) << r.out;
   Peer peer(server.port());
-  const auto b = peer.read(100, 64);
-  EXPECT_EQ(be::get_i16(&b[0]), 2);           // layout_version
+  const auto b = peer.read(100, 68);
+  EXPECT_EQ(be::get_i16(&b[0]), 3);           // layout_version
   EXPECT_EQ(be::get_i16(&b[2]), 0);           // mode: idle
   EXPECT_EQ(be::get_i32(&b[4]), 20);          // sequence: +1 per write, 10 + 10 writes
   EXPECT_EQ(be::get_u16(&b[8]), 0);           // leg_enable_mask
@@ -159,10 +159,11 @@ TEST(PlcProbe, WritesOnlyTheIdleCommand) {
     EXPECT_EQ(be::get_f32(&b[i]), 0.0f) << i;
     EXPECT_EQ(be::get_u32(&b[i]), 0u) << i;  // +0.0, not -0.0
   }
+  EXPECT_EQ(be::get_i32(&b[64]), 0);  // apply_at_cycle (idle acts at once anyway)
 }
 
 TEST(PlcProbe, FallsBackTo148BytesAndSaysSo) {
-  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 64}, {101, 148}});
+  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 68}, {101, 148}});
   ASSERT_TRUE(server.start());
   const ProbeRun r = probe(flags(server.port(), {"--exchanges", "10", "--json"}));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -173,7 +174,7 @@ TEST(PlcProbe, FallsBackTo148BytesAndSaysSo) {
 }
 
 TEST(PlcProbe, RefusesAPlcInTorqueOrHoldAndWritesNothing) {
-  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 68}, {101, 152}});
   ASSERT_TRUE(server.start());
   Peer peer(server.port());
   struct Case {
@@ -189,12 +190,12 @@ TEST(PlcProbe, RefusesAPlcInTorqueOrHoldAndWritesNothing) {
     const ProbeRun r = probe(flags(server.port(), {"--exchanges", "10"}));
     EXPECT_EQ(r.code, 1) << c.what;
     EXPECT_EQ(r.err, std::string(kBusy) + "\n") << c.what;
-    EXPECT_EQ(peer.read(100, 64), std::vector<std::uint8_t>(64, 0)) << c.what;
+    EXPECT_EQ(peer.read(100, 68), std::vector<std::uint8_t>(68, 0)) << c.what;
   }
 }
 
 TEST(PlcProbe, RefusesWhileAnotherClientCommandsThePlc) {
-  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(rlc::test::free_loopback_port(), {{100, 68}, {101, 152}});
   ASSERT_TRUE(server.start());
   // A stand-in session: the PLC's sequence echo moves every 2 ms, idle mode.
   std::atomic<bool> stop{false};
@@ -212,7 +213,7 @@ TEST(PlcProbe, RefusesWhileAnotherClientCommandsThePlc) {
   session.join();
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("sequence echo is moving"), std::string::npos) << r.err;
-  EXPECT_EQ(Peer(server.port()).read(100, 64), std::vector<std::uint8_t>(64, 0));
+  EXPECT_EQ(Peer(server.port()).read(100, 68), std::vector<std::uint8_t>(68, 0));
 }
 
 TEST(PlcProbe, BadFlagsExit2WithOneLine) {

@@ -47,6 +47,7 @@ rlc::BasicCommandBlock<Scalar> random_command(std::mt19937& rng) {
   c.fault_bits = static_cast<std::uint32_t>(rng());
   for (auto& leg : c.tension_n)
     for (int i = 0; i < rlc::kRopesPerLeg; ++i) leg[i] = static_cast<Scalar>(t(rng));
+  c.apply_at_cycle = static_cast<std::int32_t>(rng());
   return c;
 }
 
@@ -96,6 +97,7 @@ TYPED_TEST(BlockCodec, CommandRoundTripsToRealPrecision) {
     EXPECT_EQ(d.sequence, c.sequence);
     EXPECT_EQ(d.leg_enable_mask, c.leg_enable_mask);
     EXPECT_EQ(d.fault_bits, c.fault_bits);
+    EXPECT_EQ(d.apply_at_cycle, c.apply_at_cycle);
     for (int k = 0; k < rlc::kMaxLegs; ++k)
       for (int i = 0; i < rlc::kRopesPerLeg; ++i)
         EXPECT_EQ(d.tension_n[k][i], as_real(c.tension_n[k][i]));
@@ -156,13 +158,16 @@ TEST(BlockCodec, IntegersAreBigEndian) {
   c.watchdog_ms = 0x0102;
   rlc::CommandBuffer buf;
   ASSERT_EQ(rlc::encode(c, buf), CodecStatus::kOk);
-  const std::uint8_t head[16] = {0x00, 0x02, 0x00, 0x02, 0x01, 0x02, 0x03, 0x04,
+  const std::uint8_t head[16] = {0x00, 0x03, 0x00, 0x02, 0x01, 0x02, 0x03, 0x04,
                                  0x00, 0x03, 0x01, 0x02, 0xA1, 0xB2, 0xC3, 0xD4};
   EXPECT_EQ(std::memcmp(buf.data(), head, 16), 0);
   c.sequence = -2;
   ASSERT_EQ(rlc::encode(c, buf), CodecStatus::kOk);
   const std::uint8_t minus_two[4] = {0xFF, 0xFF, 0xFF, 0xFE};
   EXPECT_EQ(std::memcmp(&buf[4], minus_two, 4), 0);
+  c.apply_at_cycle = -2;  // the last DINT, at 64
+  ASSERT_EQ(rlc::encode(c, buf), CodecStatus::kOk);
+  EXPECT_EQ(std::memcmp(&buf[64], minus_two, 4), 0);
 }
 
 // Every field of the tables sits where the table says: values set through the
@@ -177,7 +182,7 @@ TEST(BlockLayout, CommandFieldsAtTableOffsets) {
     const std::uint8_t* p = &buf[f.offset];
     const std::string name(f.name);
     if (name == "layout_version")
-      EXPECT_EQ(read_be16(p), 2);
+      EXPECT_EQ(read_be16(p), 3);
     else if (name == "mode")
       EXPECT_EQ(read_be16(p), static_cast<int>(c.mode));
     else if (name == "sequence")
@@ -188,6 +193,8 @@ TEST(BlockLayout, CommandFieldsAtTableOffsets) {
       EXPECT_EQ(read_be16(p), c.watchdog_ms);
     else if (name == "fault_bits")
       EXPECT_EQ(read_be32(p), c.fault_bits);
+    else if (name == "apply_at_cycle")
+      EXPECT_EQ(read_be32(p), static_cast<std::uint32_t>(c.apply_at_cycle));
     else if (name == "leg[0].tension_n" || name == "leg[1].tension_n") {
       const int k = name[4] - '0';
       ASSERT_EQ(f.count, 6u);
@@ -198,7 +205,7 @@ TEST(BlockLayout, CommandFieldsAtTableOffsets) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, 8);
+  EXPECT_EQ(checked, 9);
 }
 
 TEST(BlockLayout, FeedbackFieldsAtTableOffsets) {
@@ -216,7 +223,7 @@ TEST(BlockLayout, FeedbackFieldsAtTableOffsets) {
         EXPECT_EQ(read_real(p + 4 * i), static_cast<float>(v[i])) << name << i;
     };
     if (name == "layout_version")
-      EXPECT_EQ(read_be16(p), 2);
+      EXPECT_EQ(read_be16(p), 3);
     else if (name == "mode")
       EXPECT_EQ(read_be16(p), static_cast<int>(fb.mode));
     else if (name == "sequence_echo")
@@ -253,7 +260,7 @@ TEST(BlockLayout, FeedbackFieldsAtTableOffsets) {
 TEST(BlockLayout, StandardDbAlignmentRules) {
   // Offsets by hand from the standard-DB rules: INT/WORD 2 bytes, DINT/DWORD/REAL 4,
   // everything on even offsets, no gaps.
-  EXPECT_EQ(rlc::command_layout::kSize, 2u + 2 + 4 + 2 + 2 + 4 + 2 * 6 * 4);
+  EXPECT_EQ(rlc::command_layout::kSize, 2u + 2 + 4 + 2 + 2 + 4 + 2 * 6 * 4 + 4);
   EXPECT_EQ(rlc::feedback_layout::kSize, 2u + 2 + 4 + 4 + 2 + 2 + 4 + 2 * (2 + 2 + 6 + 6) * 4 + 4);
   for (const auto& f : rlc::command_layout::kFields) EXPECT_EQ(f.offset % 2, 0u) << f.name;
   for (const auto& f : rlc::feedback_layout::kFields) EXPECT_EQ(f.offset % 2, 0u) << f.name;
@@ -306,7 +313,7 @@ TYPED_TEST(BlockCodec, DecodeRefusesWrongLayoutVersion) {
   ASSERT_EQ(rlc::encode(random_feedback<S>(rng), fbuf), CodecStatus::kOk);
   rlc::CommandBuffer cbuf;
   ASSERT_EQ(rlc::encode(random_command<S>(rng), cbuf), CodecStatus::kOk);
-  for (const std::uint16_t bad : {0x0000, 0x0001, 0x0003, 0x0200, 0xFFFF}) {
+  for (const std::uint16_t bad : {0x0000, 0x0001, 0x0002, 0x0004, 0x0300, 0xFFFF}) {
     fbuf[0] = static_cast<std::uint8_t>(bad >> 8);
     fbuf[1] = static_cast<std::uint8_t>(bad);
     cbuf[0] = fbuf[0];

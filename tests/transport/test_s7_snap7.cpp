@@ -234,7 +234,7 @@ TEST(S7Snap7, WrongRackSlotIsAcceptedBySnap7) {
 }
 
 TEST(S7Snap7, CommandAndFeedbackBlocksRoundTrip) {
-  Snap7ServerProcess server(17308, {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(17308, {{100, int(rlc::command_layout::kSize)}, {101, 152}});
   ASSERT_TRUE(server.start());
   rlc::S7TransportConfig cfg;
   cfg.client = local(server.port());
@@ -304,7 +304,7 @@ TEST(S7Snap7, CommandAndFeedbackBlocksRoundTrip) {
 }
 
 TEST(S7Snap7, BlockExchangeAndReconnectDoNotAllocate) {
-  Snap7ServerProcess server(17309, {{100, 64}, {101, 152}});
+  Snap7ServerProcess server(17309, {{100, int(rlc::command_layout::kSize)}, {101, 152}});
   ASSERT_TRUE(server.start());
   rlc::S7TransportConfig cfg;
   cfg.client = local(server.port());

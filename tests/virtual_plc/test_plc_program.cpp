@@ -1,4 +1,4 @@
-// The C++ twin of the PLC program against the PLC spec (layout version 2):
+// The C++ twin of the PLC program against the PLC spec (layout version 3):
 // the mode table rows 1-12, the command watchdog, the command checks, clamping,
 // interlocks, the speed limit, scaling and the feedback bytes. Expected values
 // come from the spec (offsets, bit numbers, formulas worked by hand), written
@@ -58,18 +58,19 @@ float rreal(const std::uint8_t* p) {
   return f;
 }
 
-/// DB100 contents as the PC writes them (spec command table, offsets 0..63).
+/// DB100 contents as the PC writes them (spec command table, offsets 0..67).
 struct Cmd {
-  std::int16_t layout_version = 2;
+  std::int16_t layout_version = 3;
   std::int16_t mode = 0;
   std::int32_t sequence = 0;
   std::uint16_t leg_enable_mask = 0b01;
   std::uint16_t watchdog_ms = 100;
   std::uint32_t fault_bits = 0;
   std::array<std::array<float, 6>, 2> tension_n{{{50, 50, 50, 50, 50, 50}, {0, 0, 0, 0, 0, 0}}};
+  std::int32_t apply_at_cycle = 0;  // at or before the PLC's counter: at once
 
-  std::array<std::uint8_t, 64> bytes() const {
-    std::array<std::uint8_t, 64> b{};
+  std::array<std::uint8_t, 68> bytes() const {
+    std::array<std::uint8_t, 68> b{};
     w16(&b[0], static_cast<std::uint16_t>(layout_version));
     w16(&b[2], static_cast<std::uint16_t>(mode));
     w32(&b[4], static_cast<std::uint32_t>(sequence));
@@ -78,6 +79,7 @@ struct Cmd {
     w32(&b[12], fault_bits);
     for (int k = 0; k < 2; ++k)
       for (int i = 0; i < 6; ++i) wreal(&b[16 + 24 * k + 4 * i], tension_n[k][i]);
+    w32(&b[64], static_cast<std::uint32_t>(apply_at_cycle));
     return b;
   }
 };
@@ -491,7 +493,7 @@ TEST_P(PlcCommandCheck, RejectedBlockIsNotTakenOverAndLatchesBit20) {
   vp::PlcCommand decoded;
   decoded.sequence = -7;
   const auto bytes = bad.bytes();
-  EXPECT_EQ(vp::check_command(bytes, decoded), c.expected);
+  EXPECT_EQ(vp::check_command(bytes, 1000, 50, decoded), c.expected);
   EXPECT_EQ(decoded.sequence, -7);  // untouched
   r.cmd = bad;
   r.alive = false;
@@ -526,14 +528,22 @@ INSTANTIATE_TEST_SUITE_P(
                    },
                    vp::CommandCheck::kBadTension},
         RejectCase{"NegativeTensionEnabledLeg", [](Cmd& c) { c.tension_n[0][1] = -1.0f; },
-                   vp::CommandCheck::kBadTension}),
+                   vp::CommandCheck::kBadTension},
+        // The rig's counter reports 1000 at the check: 51 cycles ahead of it.
+        RejectCase{"ApplyAtCycleJustBeyondTheLead",
+                   [](Cmd& c) {
+                     c.mode = 1;
+                     c.apply_at_cycle = 1000 + 51;
+                   },
+                   vp::CommandCheck::kBadApplyCycle}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(PlcCommandCheckAccepts, NaNInDisabledLegAndWatchdogBounds) {
   const auto accepted = [](const Cmd& c) {
     vp::PlcCommand out;
     const auto b = c.bytes();
-    return vp::check_command(b, out) == vp::CommandCheck::kAccepted && out.sequence == c.sequence;
+    return vp::check_command(b, 1000, 50, out) == vp::CommandCheck::kAccepted &&
+           out.sequence == c.sequence;
   };
   Cmd c;
   c.sequence = 42;
@@ -547,6 +557,14 @@ TEST(PlcCommandCheckAccepts, NaNInDisabledLegAndWatchdogBounds) {
   c.leg_enable_mask = 0b10;
   c.tension_n[0][0] = std::numeric_limits<float>::quiet_NaN();  // leg 0 now disabled
   c.tension_n[1] = {0, 0, 0, 0, 0, 0};
+  EXPECT_TRUE(accepted(c));
+  c.apply_at_cycle = 1000 + 51;  // beyond the lead, but only a torque command is timed
+  EXPECT_TRUE(accepted(c));
+  c = Cmd{};
+  c.mode = 1;
+  c.apply_at_cycle = 1000 + 50;  // exactly max_apply_lead_cycles ahead
+  EXPECT_TRUE(accepted(c));
+  c.apply_at_cycle = 1000 - 100000;  // long past: at once
   EXPECT_TRUE(accepted(c));
 
   Rig r;  // through the program: taken over, no fault
@@ -767,6 +785,89 @@ TEST(PlcScaling, RoundsHalfwayToEvenLikeS7Round) {
   EXPECT_EQ(vp::tension_to_torque_setpoint(11.5f, p), 12);
 }
 
+// --- timed setpoints (apply_at_cycle) ------------------------------------
+
+std::int32_t cycle_of(const Rig& r) {
+  return static_cast<std::int32_t>(r32(&r.fb[8]));
+}
+
+// A torque command's tensions act from the scan whose counter reaches its
+// apply_at_cycle; the scans before keep the previous tensions.
+TEST(PlcTimedSetpoints, TensionsActFromTheirCycleOn) {
+  Rig r;
+  r.enter(PlcState::kTorque);  // 50 N on leg 0, at once
+  const std::int32_t now = cycle_of(r);
+  r.cmd.tension_n[0] = {80, 80, 80, 80, 80, 80};
+  r.cmd.apply_at_cycle = now + 4;
+  for (int scan = 1; scan <= 6; ++scan) {
+    r.step();
+    ASSERT_EQ(cycle_of(r), now + scan);
+    EXPECT_FLOAT_EQ(r.out.drive[0][2].tension_setpoint_n, now + scan >= now + 4 ? 80 : 50)
+        << "scan " << scan;
+    EXPECT_EQ(r.sequence_echo(), r.cmd.sequence);  // the heartbeat is taken at once
+  }
+  EXPECT_EQ(r.faults(), 0u);
+}
+
+// Late (its cycle passed) or untimed (the last counter read): at once.
+TEST(PlcTimedSetpoints, ALateCommandActsAtOnce) {
+  Rig r;
+  r.enter(PlcState::kTorque);
+  r.cmd.tension_n[0] = {70, 70, 70, 70, 70, 70};
+  r.cmd.apply_at_cycle = cycle_of(r) - 3;
+  r.step();
+  EXPECT_FLOAT_EQ(r.out.drive[0][0].tension_setpoint_n, 70);
+  r.cmd.tension_n[0] = {60, 60, 60, 60, 60, 60};
+  r.cmd.apply_at_cycle = cycle_of(r) + 1;  // the cycle this scan reports: due now
+  r.step();
+  EXPECT_FLOAT_EQ(r.out.drive[0][0].tension_setpoint_n, 60);
+}
+
+// Only the tensions wait: a hold or a controller fault bit acts in the scan it
+// arrives, and a newer command replaces one that is still waiting.
+TEST(PlcTimedSetpoints, ModeAndFaultBitsDoNotWait) {
+  Rig r;
+  r.enter(PlcState::kTorque);
+  r.cmd.tension_n[0] = {90, 90, 90, 90, 90, 90};
+  r.cmd.apply_at_cycle = cycle_of(r) + 10;
+  r.step();
+  r.cmd.tension_n[0] = {30, 30, 30, 30, 30, 30};
+  r.cmd.apply_at_cycle = cycle_of(r) + 2;  // replaces the 90 N one
+  r.steps(2);
+  EXPECT_FLOAT_EQ(r.out.drive[0][0].tension_setpoint_n, 30);
+  r.steps(10);
+  EXPECT_FLOAT_EQ(r.out.drive[0][0].tension_setpoint_n, 30);  // the 90 N never act
+  r.cmd.apply_at_cycle = cycle_of(r) + 20;
+  r.cmd.fault_bits = 1u << 2;  // tracking limit
+  r.step();
+  EXPECT_EQ(r.plc.mode(), PlcState::kHold);
+  EXPECT_TRUE(r.all_drives(DriveMode::kHold));
+}
+
+// A torque command further ahead than max_apply_lead_cycles is rejected (bit
+// 20): a far cycle would keep old tensions acting under a live heartbeat.
+TEST(PlcTimedSetpoints, TooFarAheadIsRejectedJustInsideIsNot) {
+  Rig r;
+  r.enter(PlcState::kTorque);
+  r.cmd.apply_at_cycle = cycle_of(r) + 1 + 50;  // this scan reports cycle_of + 1
+  r.step();
+  EXPECT_EQ(r.faults(), 0u);
+  Rig far;
+  far.enter(PlcState::kTorque);
+  far.cmd.apply_at_cycle = cycle_of(far) + 1 + 51;
+  far.step();
+  EXPECT_NE(far.faults() & bit(20), 0u);
+  EXPECT_EQ(far.plc.last_check(), vp::CommandCheck::kBadApplyCycle);
+}
+
+TEST(PlcTimedSetpoints, CycleDifferenceWrapsAround) {
+  constexpr std::int32_t kMax = std::numeric_limits<std::int32_t>::max();
+  constexpr std::int32_t kMin = std::numeric_limits<std::int32_t>::min();
+  EXPECT_EQ(vp::cycles_after(kMin + 1, kMax - 1), 3);
+  EXPECT_EQ(vp::cycles_after(kMax - 1, kMin + 1), -3);
+  EXPECT_EQ(vp::cycles_after(5, 5), 0);
+}
+
 // --- feedback bytes -----------------------------------------------------
 
 TEST(PlcFeedback, CycleCounterAt8EqualsAt148AndCountsScans) {
@@ -781,7 +882,7 @@ TEST(PlcFeedback, CycleCounterAt8EqualsAt148AndCountsScans) {
     EXPECT_EQ(c, previous + 1);
     previous = c;
   }
-  EXPECT_EQ(static_cast<std::int16_t>(r16(&r.fb[0])), 2);
+  EXPECT_EQ(static_cast<std::int16_t>(r16(&r.fb[0])), 3);
 }
 
 TEST(PlcFeedback, SequenceEchoIsTheTakenOverSequence) {

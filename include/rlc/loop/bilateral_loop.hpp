@@ -184,6 +184,7 @@ class BilateralControlLoop {
     command_.fault_bits = left_.fault_bits() | right_.fault_bits();
     command_.tension_n[0] = b.leg[0].tension_n;
     command_.tension_n[1] = b.leg[1].tension_n;
+    command_.apply_at_cycle = feedback_.cycle_counter;  // at once (a PredictingTransport times it)
     const auto t2 = TransportClock::now();
     const TransportStatus write = transport_.write_command(command_, write_deadline);
     const auto t3 = TransportClock::now();

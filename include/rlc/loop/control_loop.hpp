@@ -188,6 +188,7 @@ class ControlLoop {
     command_.fault_bits = channel_.fault_bits();
     command_.tension_n[0] = r.tension_n;
     command_.tension_n[1].setZero();
+    command_.apply_at_cycle = feedback_.cycle_counter;  // at once (a PredictingTransport times it)
     const auto t2 = TransportClock::now();
     r.write_status = transport_.write_command(command_, write_deadline);
     const auto t3 = TransportClock::now();

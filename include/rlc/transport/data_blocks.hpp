@@ -1,4 +1,4 @@
-// Command and feedback data blocks exchanged with the PLC, layout version 2:
+// Command and feedback data blocks exchanged with the PLC, layout version 3:
 // the transport-neutral contents (modes, status and fault bits, decoded
 // blocks). The S7 byte layout and its big-endian codec live in
 // rlc/transport/s7/data_block_codec.hpp.
@@ -13,7 +13,7 @@
 namespace rlc {
 
 /// Version of the block layout; first INT of both blocks. Bump on any change.
-inline constexpr std::int16_t kBlockLayoutVersion = 2;
+inline constexpr std::int16_t kBlockLayoutVersion = 3;
 inline constexpr int kMaxLegs = 2;       ///< legs per block (leg 0, leg 1)
 inline constexpr int kRopesPerLeg = 6;   ///< ropes (drive units) per leg
 inline constexpr int kJointsPerLeg = 2;  ///< [hip, knee]
@@ -138,6 +138,10 @@ struct BasicCommandBlock {
   /// How long the PLC may trust this command (its command watchdog time), ms, 1..1000.
   std::uint16_t watchdog_ms{100};
   std::array<Tensions, kMaxLegs> tension_n{Tensions::Zero(), Tensions::Zero()};  ///< [leg](rope), N
+  /// PLC cycle (feedback `cycle_counter`) from which a torque command's
+  /// tensions act; one at or before the PLC's counter acts at once (the loop
+  /// writes the last counter it read). Any other mode acts at once.
+  std::int32_t apply_at_cycle{0};
 };
 
 /// Per-leg part of the feedback block. Joint order [hip, knee].

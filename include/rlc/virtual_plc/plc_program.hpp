@@ -1,11 +1,11 @@
 // C++ twin of the S7-1200 PLC program of the rlc robot (spec: "The PLC side of
-// the rlc contract", layout version 2; the SCL program in plc/ implements the
+// the rlc contract", layout version 3; the SCL program in plc/ implements the
 // same spec). One PlcProgram::scan() is one OB1 cycle on RAW data-block bytes:
 // read command -> checks -> interlocks/referencing -> watchdog -> mode machine
 // -> outputs -> feedback. Per-scan calls are noexcept and allocate nothing.
 //
 // The PLC computes in REAL: clamping and scaling run in float as the SCL does.
-// Offsets are local (same numbers as the layout-2 codec) so this header does
+// Offsets are local (same numbers as the layout-3 codec) so this header does
 // not depend on the codec version.
 #pragma once
 
@@ -22,14 +22,15 @@
 namespace rlc::virtual_plc {
 
 inline constexpr int kLegs = 2, kRopes = 6, kJoints = 2;  ///< per block / per leg
-inline constexpr std::int16_t kLayoutVersion = 2;
-inline constexpr std::size_t kCommandDbSize = 64, kFeedbackDbSize = 152;
+inline constexpr std::int16_t kLayoutVersion = 3;
+inline constexpr std::size_t kCommandDbSize = 68, kFeedbackDbSize = 152;
 inline constexpr std::int16_t kAnalogFullScale = 27648;  ///< S7 analog output: +10 V
 
 /// DB100 "RLC_Command" byte offsets (spec, command table).
 namespace command_offset {
 inline constexpr std::size_t kLayoutVersion = 0, kMode = 2, kSequence = 4, kLegEnableMask = 8,
-                             kWatchdogMs = 10, kFaultBits = 12, kLeg0 = 16, kLegStride = 24;
+                             kWatchdogMs = 10, kFaultBits = 12, kLeg0 = 16, kLegStride = 24,
+                             kApplyAtCycle = 64;
 }
 /// DB101 "RLC_Feedback" byte offsets (spec, feedback table); leg record offsets relative.
 namespace feedback_offset {
@@ -75,6 +76,8 @@ struct PlcParameters {
   double force_limit_n{450};
   double homing_time_ms{2000};  ///< spec gives no default
   double enable_time_ms{500};   ///< spec gives no default
+  /// A torque command whose apply_at_cycle lies further ahead is rejected (bit 20).
+  double max_apply_lead_cycles{50};
   /// Per [leg][rope]. The spec gives no defaults: 0 .. 3.5 m (the frame's diagonal is 3.0 m).
   std::array<std::array<double, kRopes>, kLegs> rope_length_min_m{};
   std::array<std::array<double, kRopes>, kLegs> rope_length_max_m{
@@ -94,6 +97,7 @@ struct PlcParameters {
     require_positive("plc.force_limit_n", force_limit_n);
     require_non_negative("plc.homing_time_ms", homing_time_ms);
     require_non_negative("plc.enable_time_ms", enable_time_ms);
+    require_in_range("plc.max_apply_lead_cycles", max_apply_lead_cycles, 0.0, 10000.0);
     const auto at = [](const char* field, int k, int i) {
       return rlc::detail::indexed(rlc::detail::indexed(field, k), i);
     };
@@ -147,7 +151,13 @@ struct PlcCommand {
   std::uint16_t watchdog_ms{100};
   std::uint32_t fault_bits{0};  ///< controller faults (PC)
   std::array<std::array<float, kRopes>, kLegs> tension_n{};
+  std::int32_t apply_at_cycle{0};  ///< cycle from which a torque command's tensions act
 };
+
+/// DINT difference a − b with wrap-around (the counters wrap).
+constexpr std::int32_t cycles_after(std::int32_t a, std::int32_t b) noexcept {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
+}
 
 enum class CommandCheck : std::uint8_t {
   kAccepted,
@@ -155,11 +165,14 @@ enum class CommandCheck : std::uint8_t {
   kBadMode,
   kBadLegMask,
   kBadWatchdogTime,
-  kBadTension
+  kBadTension,
+  kBadApplyCycle  ///< a torque command more than max_apply_lead_cycles ahead
 };
 
 /// FC "RLC_CheckCommand": decodes `db`; `out` is written only when accepted.
+/// `this_cycle`: the cycle counter this scan reports.
 inline CommandCheck check_command(std::span<const std::uint8_t, kCommandDbSize> db,
+                                  std::int32_t this_cycle, double max_apply_lead_cycles,
                                   PlcCommand& out) noexcept {
   namespace O = command_offset;
   PlcCommand c;
@@ -181,6 +194,11 @@ inline CommandCheck check_command(std::span<const std::uint8_t, kCommandDbSize> 
       if ((c.leg_enable_mask & (1u << k)) && !(std::isfinite(t) && t >= 0.0f))
         return CommandCheck::kBadTension;  // only enabled legs: a disabled leg's REALs are ignored
     }
+  c.apply_at_cycle = be::get_i32(&db[O::kApplyAtCycle]);
+  // Far ahead, the previous tensions would act on with a live heartbeat.
+  if (c.mode == command_mode::kTorque &&
+      double(cycles_after(c.apply_at_cycle, this_cycle)) > max_apply_lead_cycles)
+    return CommandCheck::kBadApplyCycle;
   out = c;
   return CommandCheck::kAccepted;
 }
@@ -470,8 +488,10 @@ class PlcProgram {
     const PlcState start = machine_.state();
     // 1. command and checks: a rejected block is not taken over (bit 20).
     std::uint32_t causes = 0;
-    last_check_ = check_command(command_db, command_);
+    const auto this_cycle = static_cast<std::int32_t>(cycle_counter_ + 1u);
+    last_check_ = check_command(command_db, this_cycle, p_.max_apply_lead_cycles, command_);
     if (last_check_ != CommandCheck::kAccepted) causes |= fault_bit::kBadCommand;
+    take_tensions(this_cycle);
     // 2. interlocks, referencing, speed limit (state at the start of the scan).
     referencing_.update(now_s, in.drives_powered, in.estop_closed, p_);
     causes |= Interlocks::causes(in, start == PlcState::kTorque || start == PlcState::kHold, p_);
@@ -526,9 +546,40 @@ class PlcProgram {
   bool drives_enabled() const noexcept { return referencing_.drives_enabled(); }
   CommandCheck last_check() const noexcept { return last_check_; }
   const PlcCommand& command() const noexcept { return command_; }  ///< last taken over
+  /// Tensions in force (N, [leg][rope], before the clamp): a timed command's from its cycle on.
+  const std::array<std::array<float, kRopes>, kLegs>& acting_tensions() const noexcept {
+    return acting_tension_n_;
+  }
   const PlcParameters& parameters() const noexcept { return p_; }
+  /// Torque commands taken after their apply_at_cycle (an untimed PC's: all).
+  std::uint64_t late_setpoints() const noexcept { return late_setpoints_; }
 
  private:
+  /// FB "RLC_TimedSetpoints": a new torque command's tensions wait for its
+  /// apply_at_cycle; any other new command's act at once (its mode, faults and
+  /// mask already do, in the mode machine).
+  void take_tensions(std::int32_t this_cycle) noexcept {
+    if (!taken_any_ || command_.sequence != taken_sequence_) {
+      taken_any_ = true;
+      taken_sequence_ = command_.sequence;
+      pending_ = command_.mode == command_mode::kTorque &&
+                 cycles_after(command_.apply_at_cycle, this_cycle) > 0;
+      if (pending_) {
+        pending_tension_n_ = command_.tension_n;
+        pending_cycle_ = command_.apply_at_cycle;
+      } else {
+        acting_tension_n_ = command_.tension_n;
+        if (command_.mode == command_mode::kTorque &&
+            cycles_after(this_cycle, command_.apply_at_cycle) > 0)
+          ++late_setpoints_;
+      }
+    }
+    if (pending_ && cycles_after(this_cycle, pending_cycle_) >= 0) {
+      acting_tension_n_ = pending_tension_n_;
+      pending_ = false;
+    }
+  }
+
   /// IDLE: torque T_pre on every rope; TORQUE: clamp(command, T_pre, max) on enabled
   /// legs, T_pre on the others; HOLD/FAULT: position mode at the length on entry;
   /// row 1: STO. Returns true when a setpoint was clamped (status bit 6).
@@ -551,7 +602,7 @@ class PlcProgram {
           m = DriveMode::kTorque;
           sp = t_pre;
           if (command_.leg_enable_mask & (1u << k)) {
-            const float c = command_.tension_n[k][i];
+            const float c = acting_tension_n_[k][i];
             sp = std::clamp(c, t_pre, t_max);
             clamped = clamped || sp != c;
           }
@@ -570,6 +621,10 @@ class PlcProgram {
 
   PlcParameters p_;
   PlcCommand command_{};
+  std::array<std::array<float, kRopes>, kLegs> acting_tension_n_{}, pending_tension_n_{};
+  std::int32_t taken_sequence_{0}, pending_cycle_{0};
+  bool taken_any_{false}, pending_{false};
+  std::uint64_t late_setpoints_{0};
   CommandCheck last_check_{CommandCheck::kAccepted};
   CommandWatchdog watchdog_;
   ReferencingSequence referencing_;

@@ -1,4 +1,4 @@
-// Command and feedback data blocks exchanged with the PLC, layout version 2,
+// Command and feedback data blocks exchanged with the PLC, layout version 3,
 // and their big-endian codec. docs/s7-data-blocks.md mirrors the field tables
 // below for the PLC programmer (a test checks that the two agree).
 //
@@ -67,9 +67,10 @@ inline constexpr std::size_t kWatchdogMs = 10;    // WORD, ms the command may be
 inline constexpr std::size_t kFaultBits = 12;     // DWORD, controller_fault
 inline constexpr std::size_t kLeg0 = 16;          // leg[0].tension_n: Array[0..5] of REAL
 inline constexpr std::size_t kLegStride = 4 * kRopesPerLeg;
-inline constexpr std::size_t kSize = kLeg0 + kMaxLegs * kLegStride;  // 64
+inline constexpr std::size_t kApplyAtCycle = kLeg0 + kMaxLegs * kLegStride;  // DINT, 64
+inline constexpr std::size_t kSize = kApplyAtCycle + 4;                      // 68
 
-inline constexpr std::array<BlockField, 8> kFields{{
+inline constexpr std::array<BlockField, 9> kFields{{
     {"layout_version", kLayoutVersion, S7Type::kInt, 1, "-"},
     {"mode", kMode, S7Type::kInt, 1, "-"},
     {"sequence", kSequence, S7Type::kDInt, 1, "-"},
@@ -78,6 +79,7 @@ inline constexpr std::array<BlockField, 8> kFields{{
     {"fault_bits", kFaultBits, S7Type::kDWord, 1, "-"},
     {"leg[0].tension_n", kLeg0, S7Type::kReal, kRopesPerLeg, "N"},
     {"leg[1].tension_n", kLeg0 + kLegStride, S7Type::kReal, kRopesPerLeg, "N"},
+    {"apply_at_cycle", kApplyAtCycle, S7Type::kDInt, 1, "-"},
 }};
 }  // namespace command_layout
 
@@ -137,7 +139,7 @@ constexpr bool is_standard_db_layout(const std::array<BlockField, N>& fields,
 }
 static_assert(is_standard_db_layout(command_layout::kFields, command_layout::kSize));
 static_assert(is_standard_db_layout(feedback_layout::kFields, feedback_layout::kSize));
-static_assert(command_layout::kSize == 64 && feedback_layout::kSize == 152);
+static_assert(command_layout::kSize == 68 && feedback_layout::kSize == 152);
 
 using CommandBuffer = std::array<std::uint8_t, command_layout::kSize>;
 using FeedbackBuffer = std::array<std::uint8_t, feedback_layout::kSize>;
@@ -211,6 +213,7 @@ CodecStatus encode(const BasicCommandBlock<Scalar>& in, CommandBuffer& out) noex
     if (const auto s = detail::put_reals(&b[L::kLeg0 + k * L::kLegStride], in.tension_n[k]);
         s != CodecStatus::kOk)
       return s;
+  be::put_i32(&b[L::kApplyAtCycle], in.apply_at_cycle);
   out = b;
   return CodecStatus::kOk;
 }
@@ -236,6 +239,7 @@ CodecStatus decode(const CommandBuffer& in, BasicCommandBlock<Scalar>& out) noex
     if (const auto s = detail::get_reals(&in[L::kLeg0 + k * L::kLegStride], c.tension_n[k]);
         s != CodecStatus::kOk)
       return s;
+  c.apply_at_cycle = be::get_i32(&in[L::kApplyAtCycle]);
   out = c;
   return CodecStatus::kOk;
 }
