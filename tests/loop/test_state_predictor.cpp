@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace {
 
@@ -157,6 +159,138 @@ TEST(StatePredictor, RefusesBadConfigurationNamingTheField) {
   c = predictor_config(0.01);
   c.observer_time_s = -1;
   expect_config_error([&] { Predicting p(plc, c); }, "predictor.observer_time_s", "-1");
+  c = predictor_config(0);
+  c.timed_commands = true;
+  expect_config_error([&] { Predicting p(plc, c); }, "predictor.timed_commands", "true");
+}
+
+// --- timed commands: the grid of apply_at_cycle ----------------------------
+
+/// A PLC whose feedback names the cycle the test sets; it keeps what is written.
+struct ScriptedPlc {
+  std::int32_t cycle{0};
+  rlc::BasicCommandBlock<double> written{};
+  rlc::TransportStatus read_status{rlc::TransportStatus::kOk};
+  rlc::TransportStatus write_command(const rlc::BasicCommandBlock<double>& c, rlc::Deadline) {
+    written = c;
+    return rlc::TransportStatus::kOk;
+  }
+  rlc::TransportStatus read_feedback(rlc::BasicFeedbackBlock<double>& f, rlc::Deadline) {
+    f = rlc::BasicFeedbackBlock<double>{};
+    f.cycle_counter = cycle;
+    f.leg_valid_mask = 1u;
+    f.leg[0].joint_angle_rad << 0.2, 0.4;
+    return read_status;
+  }
+};
+
+rlc::StatePredictorConfig<double> timed_config(double horizon_s, double period_s, double cycle_s) {
+  auto c = predictor_config(horizon_s);
+  c.timed_commands = true;
+  c.period_s = period_s;
+  c.plc_cycle_s = cycle_s;
+  return c;
+}
+
+/// One period: the PLC at `cycle` is read, then a torque command is written;
+/// returns the apply_at_cycle it carried.
+std::int32_t period(rlc::PredictingTransport<ScriptedPlc>& p, ScriptedPlc& plc, std::int32_t cycle,
+                    std::int32_t sequence) {
+  plc.cycle = cycle;
+  rlc::BasicFeedbackBlock<double> fb;
+  (void)p.read_feedback(fb, rlc::Deadline{});
+  (void)p.write_command(command(sequence), rlc::Deadline{});
+  return plc.written.apply_at_cycle;
+}
+
+// 10 ms periods on a 1 ms PLC cycle, samples jittering by ±2 cycles: every
+// command acts exactly 10 cycles after the previous one, the first one
+// horizon (5 cycles) after its sample, and the grid never drifts from the
+// samples' average by more than a cycle.
+TEST(StatePredictorTimed, CommandsActOnePeriodApartWhateverTheSampleJitter) {
+  ScriptedPlc plc;
+  rlc::PredictingTransport<ScriptedPlc> p(plc, timed_config(0.005, 0.010, 0.001));
+  const int jitter[] = {0, 2, -1, 1, -2, 0, 2, 2, -2, 1};
+  std::int32_t previous = period(p, plc, 1000, 1);
+  EXPECT_EQ(previous, 1005);
+  for (int k = 1; k < 500; ++k) {
+    const std::int32_t sample = 1000 + 10 * k + jitter[k % 10];
+    const std::int32_t apply = period(p, plc, sample, k + 1);
+    EXPECT_EQ(apply - previous, 10) << k;
+    EXPECT_NEAR(double(apply - (1000 + 10 * k)), 5.0, 1.0) << k;
+    previous = apply;
+  }
+}
+
+// 10 ms on a 4 ms cycle: 2.5 cycles a period, so the spacing alternates 2 and
+// 3 and two periods are exactly 5 cycles.
+TEST(StatePredictorTimed, AFractionalPeriodAlternatesWholeCycles) {
+  ScriptedPlc plc;
+  rlc::PredictingTransport<ScriptedPlc> p(plc, timed_config(0.008, 0.010, 0.004));
+  std::int32_t previous = period(p, plc, 0, 1);
+  EXPECT_EQ(previous, 2);  // 8 ms = 2 cycles after the sample
+  for (int k = 1; k < 100; ++k) {
+    const std::int32_t apply = period(p, plc, std::int32_t(std::floor(2.5 * k)), k + 1);
+    const std::int32_t step = apply - previous;
+    EXPECT_TRUE(step == 2 || step == 3) << k << ": " << step;
+    if (k % 2 == 0) {
+      EXPECT_EQ(apply - 2, 5 * (k / 2)) << k;
+    }
+    previous = apply;
+  }
+}
+
+// The PC's and the PLC's clocks differ (here the PLC runs 500 ppm fast, five
+// times a poor crystal's): the grid follows by single cycles (25 of them over
+// 5000 periods) and keeps the horizon within a cycle and a half.
+TEST(StatePredictorTimed, TheGridFollowsADriftingPlcClock) {
+  ScriptedPlc plc;
+  rlc::PredictingTransport<ScriptedPlc> p(plc, timed_config(0.005, 0.010, 0.001));
+  std::int32_t previous = period(p, plc, 0, 1);
+  int corrections = 0;
+  for (int k = 1; k < 5000; ++k) {
+    const auto sample = std::int32_t(std::lround(10.005 * k));
+    const std::int32_t apply = period(p, plc, sample, k + 1);
+    EXPECT_TRUE(apply - previous == 10 || apply - previous == 11) << k;
+    corrections += apply - previous == 11;
+    if (k > 200) {
+      EXPECT_NEAR(double(apply - sample), 5.0, 1.6) << k;
+    }
+    previous = apply;
+  }
+  EXPECT_NEAR(corrections, 25, 1);
+}
+
+// A PLC restart (its counter from 0 again) or a skipped period: the grid is
+// anchored anew at horizon after the sample; a counter that wraps is no jump.
+TEST(StatePredictorTimed, AJumpAnchorsTheGridAnewAndTheWrapIsNoJump) {
+  ScriptedPlc plc;
+  rlc::PredictingTransport<ScriptedPlc> p(plc, timed_config(0.005, 0.010, 0.001));
+  for (int k = 0; k < 20; ++k) (void)period(p, plc, 50000 + 10 * k, k + 1);
+  EXPECT_EQ(period(p, plc, 7, 21), 12);   // restart
+  EXPECT_EQ(period(p, plc, 17, 22), 22);  // on the new grid
+  EXPECT_EQ(period(p, plc, 37, 23), 42);  // a skipped period: anchored again
+  constexpr std::int32_t kMax = std::numeric_limits<std::int32_t>::max();
+  ScriptedPlc wrap;
+  rlc::PredictingTransport<ScriptedPlc> w(wrap, timed_config(0.005, 0.010, 0.001));
+  std::int32_t previous = period(w, wrap, kMax - 25, 1);
+  for (int k = 1; k < 6; ++k) {
+    const auto sample = static_cast<std::int32_t>(std::uint32_t(kMax - 25) + 10u * unsigned(k));
+    const std::int32_t apply = period(w, wrap, sample, k + 1);
+    EXPECT_EQ(static_cast<std::int32_t>(std::uint32_t(apply) - std::uint32_t(previous)), 10) << k;
+    previous = apply;
+  }
+}
+
+// A read that fails still moves the grid by its period: the next command
+// keeps the spacing, though no new sample came.
+TEST(StatePredictorTimed, AFailedReadKeepsTheSpacing) {
+  ScriptedPlc plc;
+  rlc::PredictingTransport<ScriptedPlc> p(plc, timed_config(0.005, 0.010, 0.001));
+  std::int32_t previous = period(p, plc, 100, 1);
+  plc.read_status = rlc::TransportStatus::kTimeout;
+  const std::int32_t apply = period(p, plc, 110, 2);
+  EXPECT_EQ(apply - previous, 10);
 }
 
 TEST(StatePredictor, ReadsAndWritesDoNotAllocate) {

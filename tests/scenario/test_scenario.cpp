@@ -353,8 +353,11 @@ TEST(ScenarioParse, StaleWindowIsTheWholePeriodsWithinMaxStaleS) {
                                            {0.01, 0.0099, 0},
                                            {0.002, 0.1, 50},
                                            {0.005, 0.0, 0}}) {
-    const Scenario s = parse_scenario(head + "[simulation]\ndt_s = " + std::to_string(dt) +
-                                      "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\n");
+    const Scenario s =
+        parse_scenario(head + "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
+                       std::to_string(0.8 * dt) +  // > 5 ms
+                       "\n[simulation]\ndt_s = " + std::to_string(dt) +
+                       "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\n");
     EXPECT_EQ(s.supervisor_config().max_stale_periods, periods) << dt << " " << stale;
   }
   for (const char* bad : {"-0.001", "nan", "61.0"}) {
@@ -372,6 +375,48 @@ TEST(ScenarioParse, StaleWindowIsTheWholePeriodsWithinMaxStaleS) {
     EXPECT_NE(std::string(e.what()).find("moved to safety.max_stale_s"), std::string::npos)
         << e.what();
   }
+}
+
+// Above a 5 ms period the RLC's D-hat must be read 0.7..1.2 periods ahead
+// (measured: the learned profile drifts outside that window): on and just off
+// both ends, the 5 ms edge itself, and no learning (theta 0) free of it.
+TEST(ScenarioParse, LearningLeadAboveFiveMillisecondsLiesInItsWindow) {
+  const std::string head = "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70.0\n";
+  const auto parse = [&](double dt, double lead, double theta = 40) {
+    return parse_scenario(head +
+                          "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
+                          std::to_string(lead) + "\ntheta = " + std::to_string(theta) +
+                          "\n[simulation]\ndt_s = " + std::to_string(dt) + "\n");
+  };
+  for (const auto& [dt, lead] :
+       {std::pair{0.005, 0.0}, {0.01, 0.007}, {0.01, 0.012}, {0.0075, 0.00525}, {0.0075, 0.009}})
+    EXPECT_NO_THROW((void)parse(dt, lead)) << dt << " " << lead;
+  EXPECT_NO_THROW((void)parse(0.01, 0.0, 0.0)) << "no learning, no lead needed";
+  for (const auto& [dt, lead] :
+       {std::pair{0.0051, 0.0}, {0.01, 0.00699}, {0.01, 0.01201}, {0.01, 0.005}, {0.01, 0.015}}) {
+    try {
+      (void)parse(dt, lead);
+      ADD_FAILURE() << dt << " " << lead << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("controller.rlc.learning_lead_s"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// Timed commands need a horizon (the delay from a sample to its command).
+TEST(ScenarioParse, TimedCommandsNeedAPredictionHorizon) {
+  const std::string head = "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70.0\n";
+  try {
+    (void)parse_scenario(head + "[loop]\ntimed_commands = true\n");
+    ADD_FAILURE() << "timed commands without a horizon were accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.timed_commands"), std::string::npos) << e.what();
+  }
+  const Scenario s =
+      parse_scenario(head + "[loop]\ntimed_commands = true\nprediction_horizon_s = 0.005\n");
+  EXPECT_TRUE(s.predictor_config().timed_commands);
+  EXPECT_DOUBLE_EQ(s.predictor_config().period_s, s.simulation.dt_s);
 }
 
 TEST(ScenarioParse, SegmentOverridesReplaceOnlyTheirField) {

@@ -17,7 +17,16 @@
 //   error becomes a velocity bias and, through Λ, a position error);
 // - the horizon: configured (max(write job, PLC cycle) + one cycle). The
 //   block says which command the PLC holds but not since when, so the delay
-//   cannot be measured from it.
+//   cannot be measured from it;
+// - or, with timed_commands, exact: every command names the PLC cycle its
+//   tensions act from (apply_at_cycle, layout 3), one control period after
+//   the previous one, so the torque's timing no longer follows the spread of
+//   the write job, and the state is predicted from its sample's cycle to the
+//   cycle the next command acts from. The grid keeps about horizon_s between
+//   the samples and the commands: a slow average of that margin moves it by
+//   one cycle when it drifts a cycle off (the PC's and the PLC's clocks differ
+//   by parts per million), and a margin half a period off (a skipped period,
+//   a PLC restart) anchors it anew.
 // Rope lengths and forces pass unchanged (the supervisor's rope checks judge
 // what the PLC measured); the supervisor's joint checks judge the predicted
 // state, i.e. where the leg will be when the command acts.
@@ -56,6 +65,9 @@ struct StatePredictorConfig {
   Scalar horizon_s{0};
   Scalar observer_time_s{Scalar(0.03)};  ///< disturbance observer time constant (s)
   Scalar step_s{Scalar(0.001)};          ///< RK4 step of the prediction (s)
+  Scalar period_s{Scalar(0.001)};        ///< the loop's period: the spacing of timed commands (s)
+  /// Commands name the PLC cycle they act from (file comment); needs horizon_s > 0.
+  bool timed_commands{false};
 
   /// Throws ConfigError naming "predictor.<field>".
   void validate() const {
@@ -66,6 +78,10 @@ struct StatePredictorConfig {
     require_in_range("predictor.horizon_s", horizon_s, Scalar(0), Scalar(0.1));
     require_positive("predictor.observer_time_s", observer_time_s);
     require_positive("predictor.step_s", step_s);
+    require_positive("predictor.period_s", period_s);
+    if (timed_commands && !(horizon_s > 0))
+      rlc::detail::throw_config_error("predictor.timed_commands", "true",
+                                      "needs predictor.horizon_s > 0");
   }
 };
 
@@ -87,31 +103,41 @@ class PredictingTransport {
 
   [[nodiscard]] TransportStatus write_command(const BasicCommandBlock<Scalar>& command,
                                               Deadline deadline) noexcept {
-    const TransportStatus s = inner_.write_command(command, deadline);
+    if (cfg_.horizon_s == Scalar(0)) return inner_.write_command(command, deadline);  // as given
+    const bool timed = cfg_.timed_commands && grid_started_;
+    BasicCommandBlock<Scalar> sent = command;
+    if (timed) sent.apply_at_cycle = next_apply_;
+    const TransportStatus s = inner_.write_command(sent, deadline);
     const bool torque = command.mode == PlcMode::kTorque && command.fault_bits == 0 &&
                         (command.leg_enable_mask & 1u) != 0;
     for (std::size_t m = kHistory - 1; m > 0; --m) history_[m] = history_[m - 1];
     Command& c = history_[0];
     for (int i = 0; i < kRopesPerLeg; ++i)
       c.tension_n[i] = torque ? std::max(cfg_.preload_n, command.tension_n[0][i]) : cfg_.preload_n;
-    // It acts one horizon after the sample it was computed from (PLC time).
-    c.acts_from_s =
-        have_sample_ ? sample_time_s() + cfg_.horizon_s : -std::numeric_limits<Scalar>::infinity();
+    // It acts from its cycle (timed), else one horizon after its sample (PLC time).
+    c.acts_from_s = timed          ? cycle_time_s(next_apply_)
+                    : have_sample_ ? sample_time_s() + cfg_.horizon_s
+                                   : -std::numeric_limits<Scalar>::infinity();
     return s;
   }
 
   [[nodiscard]] TransportStatus read_feedback(BasicFeedbackBlock<Scalar>& feedback,
                                               Deadline deadline) noexcept {
     const TransportStatus s = inner_.read_feedback(feedback, deadline);
-    if (s != TransportStatus::kOk || cfg_.horizon_s == Scalar(0)) return s;  // 0: as read
+    if (cfg_.horizon_s == Scalar(0)) return s;  // 0: as read
     auto& leg = feedback.leg[0];
     const Vector2 q = leg.joint_angle_rad, v = leg.joint_velocity_rad_s;
-    if (!(q.allFinite() && v.allFinite())) return s;  // the loop refuses it
-    observe(q, v, feedback.cycle_counter);
-    predict(q, v, leg.joint_angle_rad, leg.joint_velocity_rad_s);
+    const bool fresh = s == TransportStatus::kOk && q.allFinite() && v.allFinite();
+    const std::int32_t before = sample_cycle_;
+    if (fresh) observe(q, v, feedback.cycle_counter);
+    if (cfg_.timed_commands && have_sample_)
+      advance_grid(fresh && (!grid_started_ || sample_cycle_ != before));
+    if (fresh) predict(q, v, leg.joint_angle_rad, leg.joint_velocity_rad_s);
     return s;
   }
 
+  /// PLC cycle the next timed command acts from (valid once a sample was read).
+  std::int32_t next_apply_cycle() const noexcept { return next_apply_; }
   Scalar horizon_s() const noexcept { return cfg_.horizon_s; }
   const Vector2& disturbance_nm() const noexcept { return disturbance_; }
   Inner& inner() noexcept { return inner_; }
@@ -142,7 +168,49 @@ class PredictingTransport {
     }
   }
 
-  Scalar sample_time_s() const noexcept { return Scalar(sample_cycle_) * cfg_.plc_cycle_s; }
+  Scalar cycle_time_s(std::int32_t cycle) const noexcept {
+    return Scalar(cycle) * cfg_.plc_cycle_s;
+  }
+  Scalar sample_time_s() const noexcept { return cycle_time_s(sample_cycle_); }
+
+  /// The next timed command's cycle: one period after the last one, the margin
+  /// to the newest sample (averaged over new samples) kept within a cycle of
+  /// the horizon.
+  void advance_grid(bool new_sample) noexcept {
+    const Scalar horizon = cfg_.horizon_s / cfg_.plc_cycle_s;  // cycles
+    const Scalar period = cfg_.period_s / cfg_.plc_cycle_s;
+    const auto anchor = [&] {
+      next_apply_ = wrapping_add(sample_cycle_, std::int32_t(std::lround(horizon)));
+      grid_fraction_ = 0;
+      margin_ = horizon;
+      grid_started_ = true;
+    };
+    if (!grid_started_) return anchor();
+    grid_fraction_ += period;
+    const Scalar whole = std::floor(grid_fraction_);
+    grid_fraction_ -= whole;
+    next_apply_ = wrapping_add(next_apply_, std::int32_t(whole));
+    if (!new_sample) return;
+    const Scalar margin = Scalar(wrapping_difference(next_apply_, sample_cycle_));
+    // Half a period off: the PC skipped a period or the PLC restarted.
+    if (std::abs(margin - horizon) > Scalar(0.5) * period + 2) return anchor();
+    margin_ += kMarginGain * (margin - margin_);
+    if (margin_ < horizon - 1) {
+      next_apply_ = wrapping_add(next_apply_, 1);
+      margin_ += 1;
+    } else if (margin_ > horizon + 1) {
+      next_apply_ = wrapping_add(next_apply_, -1);
+      margin_ -= 1;
+    }
+  }
+  static std::int32_t wrapping_add(std::int32_t a, std::int32_t b) noexcept {
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) + static_cast<std::uint32_t>(b));
+  }
+  static std::int32_t wrapping_difference(std::int32_t a, std::int32_t b) noexcept {
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
+  }
+  /// Weight of a new sample in the margin's average (about 50 samples).
+  static constexpr Scalar kMarginGain = Scalar(0.02);
 
   // Times in PLC time (cycle counter × plc_cycle_s). The command acting at t:
   // the newest one that acts from t or earlier (the oldest if none).
@@ -168,7 +236,8 @@ class PredictingTransport {
   }
 
   void predict(Vector2 q, Vector2 v, Vector2& q_out, Vector2& v_out) const noexcept {
-    const Scalar to = sample_time_s() + cfg_.horizon_s;
+    const Scalar to = cfg_.timed_commands && grid_started_ ? cycle_time_s(next_apply_)
+                                                           : sample_time_s() + cfg_.horizon_s;
     for (Scalar t = sample_time_s(); t < to;) {
       const Scalar end = std::min(to, acting_until(t));
       const Ropes& tension = history_[acting_at(t)].tension_n;
@@ -205,8 +274,9 @@ class PredictingTransport {
   };
   std::array<Command, kHistory> history_{};
   Vector2 q_{Vector2::Zero()}, v_{Vector2::Zero()}, disturbance_{Vector2::Zero()};
-  std::int32_t sample_cycle_{0};
-  bool have_sample_{false};
+  std::int32_t sample_cycle_{0}, next_apply_{0};
+  Scalar grid_fraction_{0}, margin_{0};  ///< the grid's fraction of a cycle; the averaged margin
+  bool have_sample_{false}, grid_started_{false};
 };
 
 }  // namespace rlc

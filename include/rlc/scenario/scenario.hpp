@@ -206,6 +206,12 @@ struct LoopScenario {
   double prediction_horizon_s{0};
   /// One step of the PLC's cycle counter (s): its program's cycle.
   double plc_cycle_s{0.001};
+  /// Every torque command names the PLC cycle it acts from, one period
+  /// apart and prediction_horizon_s after the samples (apply_at_cycle, layout
+  /// 3): the torque's timing no longer follows the link's spread. Needs
+  /// prediction_horizon_s > 0 and a PLC of layout 3. Not yet for the robot:
+  /// off in every shipped scenario (ARCHITECTURE.md, "Timed commands").
+  bool timed_commands{false};
   bool safe_on_infeasible{ControlLoopConfig<double>{}.safe_on_infeasible};
 };
 
@@ -497,7 +503,7 @@ struct Scenario {
   S7TransportConfig s7_transport_config() const { return transport.s7; }
 
   /// The session's state predictor: the patient's leg, the ropes, the preload
-  /// and [loop] prediction_horizon_s, plc_cycle_s.
+  /// and [loop] prediction_horizon_s, plc_cycle_s, timed_commands.
   StatePredictorConfig<double> predictor_config() const {
     StatePredictorConfig<double> c;
     c.leg = leg_parameters();
@@ -505,6 +511,8 @@ struct Scenario {
     c.preload_n = tension_limits().min_n.minCoeff();
     c.plc_cycle_s = loop.plc_cycle_s;
     c.horizon_s = loop.prediction_horizon_s;
+    c.period_s = simulation.dt_s;
+    c.timed_commands = loop.timed_commands;
     return c;
   }
 
@@ -711,6 +719,10 @@ struct Scenario {
                                  "must lie in [1, 1000]");
     require_in_range("loop.prediction_horizon_s", loop.prediction_horizon_s, 0.0, 0.1);
     require_positive("loop.plc_cycle_s", loop.plc_cycle_s);
+    if (loop.timed_commands && !(loop.prediction_horizon_s > 0))
+      detail::throw_config_error(
+          "loop.timed_commands", "true",
+          "needs loop.prediction_horizon_s > 0 (the sample-to-command delay)");
     detail::relay_config_error({{"loop.dt_s", "simulation.dt_s"},
                                 {"loop.speed_factor", "trajectory.speed_factor"},
                                 {"tension_limits.min_n", "ropes.tension_min_n"},
@@ -762,7 +774,25 @@ struct Scenario {
     if (simulation.dt_s > pd_gains().max_dt_s)
       detail::throw_config_error("simulation.dt_s", simulation.dt_s,
                                  "exceeds the PD max_dt_s (every control period would be a fault)");
+    validate_learning_lead();
   }
+
+  /// Above 5 ms the torque of a period acts over the whole period after its
+  /// sample: without reading D-hat about a period ahead, eq. (18) learns out
+  /// of phase and k-hat drifts (measured: ARCHITECTURE.md, "Learning at a
+  /// long period").
+  void validate_learning_lead() const {
+    const double dt = simulation.dt_s, lead = controller.rlc.learning_lead_s;
+    if (dt <= kLeadFreePeriodS || controller.rlc.theta == 0) return;
+    const double lo = kLeadWindow[0] * dt, hi = kLeadWindow[1] * dt;
+    if (lead >= lo - 1e-12 && lead <= hi + 1e-12) return;
+    detail::throw_config_error("controller.rlc.learning_lead_s", lead,
+                               "must lie in [0.7, 1.2] x simulation.dt_s = [" + std::to_string(lo) +
+                                   ", " + std::to_string(hi) +
+                                   "] s at a period above 5 ms (else the learned profile drifts)");
+  }
+  static constexpr double kLeadFreePeriodS = 0.005;
+  static constexpr double kLeadWindow[2] = {0.7, 1.2};
 
   /// Physical plausibility: values the library accepts as numbers but no
   /// patient, drive or PLC can have (a typo, a unit slip). Each bound's

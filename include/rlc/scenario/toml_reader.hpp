@@ -345,9 +345,10 @@ inline void read_safety(const Table& root, Scenario& s) {
 }
 
 inline void read_loop(const Table& root, Scenario& s) {
-  const auto t = root.table(
-      "loop", {"max_speed_factor", "max_speed_change_per_s", "io_timeout_us", "max_sequence_lag",
-               "command_watchdog_ms", "safe_on_infeasible", "prediction_horizon_s", "plc_cycle_s"});
+  const auto t =
+      root.table("loop", {"max_speed_factor", "max_speed_change_per_s", "io_timeout_us",
+                          "max_sequence_lag", "command_watchdog_ms", "safe_on_infeasible",
+                          "prediction_horizon_s", "plc_cycle_s", "timed_commands"});
   if (!t) return;
   t->number("max_speed_factor", s.loop.max_speed_factor);
   t->number("max_speed_change_per_s", s.loop.max_speed_change_per_s);
@@ -357,6 +358,7 @@ inline void read_loop(const Table& root, Scenario& s) {
   t->boolean("safe_on_infeasible", s.loop.safe_on_infeasible);
   t->number("prediction_horizon_s", s.loop.prediction_horizon_s);
   t->number("plc_cycle_s", s.loop.plc_cycle_s);
+  t->boolean("timed_commands", s.loop.timed_commands);
 }
 
 inline void read_transport(const Table& root, Scenario& s) {

@@ -324,6 +324,8 @@ inline std::string to_toml(const Scenario& s) {
   w.key("prediction_horizon_s", toml_float(s.loop.prediction_horizon_s),
         "state predicted over the link's delay (0: none)");
   w.key("plc_cycle_s", toml_float(s.loop.plc_cycle_s), "unit of the PLC's cycle counter");
+  w.key("timed_commands", s.loop.timed_commands ? "true" : "false",
+        "commands name their PLC cycle (apply_at_cycle)");
 
   const auto& tr = s.transport;
   const auto& cl = tr.s7.client;
