@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -274,7 +275,9 @@ TEST(VirtualS71200RealTime, JobsDoNotAllocate) {
 
 struct SessionRun {
   int trained{0};
-  double rms_deg[2]{0, 0};
+  double rms_deg[2]{0, 0};                       ///< the last training cycle's
+  std::vector<std::array<double, 2>> per_cycle;  ///< every training cycle's RMS (deg)
+  std::uint64_t late_setpoints{0};               ///< torque commands taken after their cycle
   bool faulted{false};
   bool plc_ever_torque{false};
   std::uint64_t torn_blocks{0}, plc_torn{0}, late{0}, periods{0};
@@ -283,12 +286,15 @@ struct SessionRun {
 // The built-in scenario at period dt_s over `link`, until `cycles` training
 // cycles (or 20 s of simulated time without training, or a fault).
 SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
-                       double prediction_horizon_s = 0) {
+                       double prediction_horizon_s = 0, bool timed_commands = false) {
   using ScenarioPlc = vp::VirtualS71200<rlc::ScenarioDisturbance>;
   rlc::Scenario sc = rlc::Scenario::builtin_default();
   sc.simulation.dt_s = dt_s;
   sc.loop.prediction_horizon_s = prediction_horizon_s;
   sc.loop.plc_cycle_s = link.scan_s;
+  sc.loop.timed_commands = timed_commands;
+  // Above 5 ms, D-hat read 0.8 periods ahead (the scenario refuses less).
+  if (dt_s > 0.005) sc.controller.rlc.learning_lead_s = 0.8 * dt_s;
   ScenarioPlc::Config c;
   c.leg = rlc::simulated_plc_config(sc);
   c.program = vp::stand_in_parameters(c.leg.preload_n, c.leg.max_tension_n);
@@ -318,6 +324,7 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
           ++out.trained;
           out.rms_deg[0] = st.last_cycle_rms_rad[0] * 180.0 / M_PI;
           out.rms_deg[1] = st.last_cycle_rms_rad[1] * 180.0 / M_PI;
+          out.per_cycle.push_back({out.rms_deg[0], out.rms_deg[1]});
         }
       }
       if (out.trained == 0 && plc.now_s() > 20.0) break;
@@ -326,11 +333,14 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   });
   out.plc_torn = plc.torn_reads();
   out.late = plc.late_periods();
+  out.late_setpoints = plc.program().late_setpoints();
   std::printf(
-      "dt %.1f ms, job median %.1f ms, scan %.1f ms, prediction %.1f ms: %d training cycles, "
-      "last RMS %.4f / %.4f deg, %llu late periods, %llu torn\n",
+      "dt %.1f ms, job median %.1f ms, scan %.1f ms, prediction %.1f ms%s: %d training cycles, "
+      "last RMS %.4f / %.4f deg, %llu late periods, %llu late setpoints, %llu torn\n",
       dt_s * 1e3, link.job_median_s * 1e3, link.scan_s * 1e3, prediction_horizon_s * 1e3,
-      out.trained, out.rms_deg[0], out.rms_deg[1], static_cast<unsigned long long>(out.late),
+      timed_commands ? ", timed" : "", out.trained, out.rms_deg[0], out.rms_deg[1],
+      static_cast<unsigned long long>(out.late),
+      static_cast<unsigned long long>(out.late_setpoints),
       static_cast<unsigned long long>(out.plc_torn));
   return out;
 }
@@ -361,6 +371,28 @@ TEST(VirtualS71200Session, TrainsTwentyCyclesOverAOneMillisecondLinkAtFiveMillis
 // lands; predicted over those 8 ms the session holds 0.1°.
 TEST(VirtualS71200Session, TrainsTwentyCyclesOverATwoMillisecondLinkWithPrediction) {
   expect_trains_to_a_tenth_of_a_degree(run_session(0.010, link_of(0.002, 0.004), 20, 0.008));
+}
+
+/// The worst RMS (deg) of each joint over the training cycles from `first` (1-based) on.
+std::array<double, 2> worst_from(const SessionRun& r, std::size_t first) {
+  std::array<double, 2> w{0, 0};
+  for (std::size_t c = first - 1; c < r.per_cycle.size(); ++c)
+    for (int j = 0; j < 2; ++j) w[j] = std::max(w[j], r.per_cycle[c][j]);
+  return w;
+}
+
+// Learning at a 10 ms period over a fast link, 200 gait cycles (10 min): with
+// D-hat read 0.8 periods ahead the learned profile holds, cycles 100..200
+// within 0.03° (without the lead the hip drifted past 0.9° by cycle 200:
+// ARCHITECTURE.md, "Learning at a long period").
+TEST(VirtualS71200Session, LearningAtTenMillisecondsHoldsTwoHundredCycles) {
+  const SessionRun r = run_session(0.010, link_of(0.0001, 0.0001), 200);
+  EXPECT_FALSE(r.faulted);
+  ASSERT_EQ(r.trained, 200);
+  const auto worst = worst_from(r, 100);
+  std::printf("worst RMS over cycles 100..200: %.4f / %.4f deg\n", worst[0], worst[1]);
+  EXPECT_LE(worst[0], 0.03);
+  EXPECT_LE(worst[1], 0.03);
 }
 
 // Every feedback block torn: none reaches the controller, so the session never

@@ -60,14 +60,16 @@ struct VirtualPlc {
 
 /// The default scenario at a 10 ms period for a 2 ms link and a 1 ms PLC
 /// cycle (README "On the robot": horizon = write job + one PLC cycle = 3 ms),
-/// missed echoes and failed writes bridged by the last command for up to five
-/// periods (50 ms, half the PLC's watchdog time: the stale window, the hold
-/// and the write failures; the default 2 ms window bridges no 10 ms period).
-/// The test machine is a VM whose stalls reach a few periods.
+/// D-hat read 0.8 periods ahead, missed echoes and failed writes bridged by the last
+/// command for up to five periods (50 ms, half the PLC's watchdog time: the
+/// stale window, the hold and the write failures; the default 2 ms window
+/// bridges no 10 ms period). The test machine is a VM whose stalls reach a
+/// few periods.
 std::string slow_link_scenario(const Scratch& s) {
   return rlc::test::edited_default_scenario(
       s, "slow_link.toml",
       {{"dt_s = 0.001 ", "dt_s = 0.010 "},
+       {"learning_lead_s = 0.0 ", "learning_lead_s = 0.008 "},
        {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
        {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
        {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.05 "},
@@ -93,9 +95,12 @@ TEST(VirtualS71200OverTcp, TrainsTwentyCyclesOverATwoMillisecondLink) {
   const auto rms = training_rms(j);
   ASSERT_EQ(rms.size(), 20u);
   std::printf(
-      "2 ms link, 1 ms scan, dt 10 ms: cycle 1 RMS %.3f / %.3f deg, cycle 20 %.4f / %.4f deg\n",
+      "2 ms link, 1 ms scan, dt 10 ms, 3 ms horizon: cycle 1 RMS %.3f / %.3f deg, cycle 20 %.4f / "
+      "%.4f deg\nevery cycle (deg):",
       rms.front()[0] * kRadToDeg, rms.front()[1] * kRadToDeg, rms.back()[0] * kRadToDeg,
       rms.back()[1] * kRadToDeg);
+  for (const auto& c : rms) std::printf(" %.3f/%.3f", c[0] * kRadToDeg, c[1] * kRadToDeg);
+  std::printf("\nsession: %s\n", j.at("statistics").dump().c_str());
   EXPECT_LE(rms.back()[0] * kRadToDeg, 0.1);
   EXPECT_LE(rms.back()[1] * kRadToDeg, 0.1);
   std::printf("%s", plc.stop().c_str());
@@ -197,16 +202,7 @@ TEST(VirtualS71200OverTcp, TwoSessionsInARowTheSecondTrainsWithNoOperatorAction)
   ASSERT_FALSE(scenario.empty());
   VirtualPlc plc(kTwoMillisecondLink);
   ASSERT_TRUE(plc.process.start());
-  for (int run = 0; run < 2; ++run) {
-    auto args = plc.plc_args(scenario);
-    for (const char* a : {"--cycles", "1", "--ramp-s", "1", "--json"}) args.push_back(a);
-    PlcLoopProcess p(s, args);
-    ASSERT_EQ(p.wait(60s), 0) << "run " << run << ": " << read_text(p.err);
-    const json j = json::parse(read_text(p.out));
-    EXPECT_EQ(j.at("state"), "done") << run;
-    EXPECT_EQ(training_rms(j).size(), 1u) << run;
-    std::this_thread::sleep_for(500ms);  // 5x the watchdog time, nobody writing
-  }
+  rlc::test::expect_two_sessions_in_a_row(s, plc.plc_args(scenario));
   const std::string err = plc.stop();
   EXPECT_EQ(err.find("watchdog"), std::string::npos) << err;
 }

@@ -9,8 +9,9 @@
 //   if none lies between. A block longer than consistency_bytes is copied one
 //   chunk per scan, so the feedback of a read can tear (kTornBlock).
 // - The client's period: every read starts a period; it waits for the
-//   period's start (FixedRateRunner's job on the robot) or, when the previous
-//   period overran, starts late (counted).
+//   period's start or, when the previous period overran, starts late
+//   (counted) without moving the grid, whole periods lost skipped, as
+//   FixedRateRunner does on the robot.
 // Time is simulated: nothing sleeps; deadlines passed by the loop are
 // ignored, a job longer than job_timeout_s returns kTimeout (a write still
 // lands, a read delivers nothing).
@@ -24,11 +25,9 @@
 #include "rlc/virtual_plc/virtual_cpu.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <span>
 
 namespace rlc::virtual_plc {
 
@@ -123,13 +122,14 @@ class VirtualS71200 {
       period_start_s_ = now_s_;
       return;
     }
-    const double next = period_start_s_ + cfg_.control_period_s;
+    const double dt = cfg_.control_period_s;
+    const double next = period_start_s_ + dt;
     if (now_s_ <= next) {
       advance_to(next);
       period_start_s_ = next;
-    } else {
+    } else {  // starts late on the same grid; whole periods lost are skipped
       ++late_periods_;
-      period_start_s_ = now_s_;
+      period_start_s_ = next + std::floor((now_s_ - next) / dt) * dt;
     }
   }
 
@@ -139,16 +139,20 @@ class VirtualS71200 {
   double run_job(double t, std::size_t size, Copy copy) noexcept {
     const double scan = cfg_.link.scan_s;
     const double job = jobs_.draw_s();
+    // Scans ended by time x (a scan end within 1e-9 scans counts as reached:
+    // 8.1 / 0.001 is 8099.999…, and a job starting at 8.1 must not be served
+    // at the scan end 8.1, before the scan that takes the last write).
+    const auto scans_by = [&](double x) { return std::floor(x / scan + 1e-9); };
     // Last scan end at or before t + job, else the first after t.
-    double serve = std::floor((t + job) / scan) * scan;
-    if (serve <= t) serve = (std::floor(t / scan) + 1) * scan;
+    double serve = scans_by(t + job);
+    if (serve <= scans_by(t)) serve = scans_by(t) + 1;
     const std::size_t chunk = cfg_.link.consistency_bytes == 0 ? size : cfg_.link.consistency_bytes;
     for (std::size_t from = 0; from < size; from += chunk) {
-      advance_to(serve);
+      advance_to(serve * scan);
       copy(from, std::min(chunk, size - from));
-      serve += scan;
+      serve += 1;
     }
-    const double reply = std::max(t + job, serve - scan);
+    const double reply = std::max(t + job, (serve - 1) * scan);
     advance_to(reply);
     ++jobs_served_;
     last_job_s_ = reply - t;
