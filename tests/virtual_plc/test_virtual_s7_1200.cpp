@@ -277,7 +277,6 @@ struct SessionRun {
   int trained{0};
   double rms_deg[2]{0, 0};                       ///< the last training cycle's
   std::vector<std::array<double, 2>> per_cycle;  ///< every training cycle's RMS (deg)
-  std::uint64_t late_setpoints{0};               ///< torque commands taken after their cycle
   bool faulted{false};
   bool plc_ever_torque{false};
   std::uint64_t torn_blocks{0}, plc_torn{0}, late{0}, periods{0};
@@ -286,13 +285,12 @@ struct SessionRun {
 // The built-in scenario at period dt_s over `link`, until `cycles` training
 // cycles (or 20 s of simulated time without training, or a fault).
 SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
-                       double prediction_horizon_s = 0, bool timed_commands = false) {
+                       double prediction_horizon_s = 0) {
   using ScenarioPlc = vp::VirtualS71200<rlc::ScenarioDisturbance>;
   rlc::Scenario sc = rlc::Scenario::builtin_default();
   sc.simulation.dt_s = dt_s;
   sc.loop.prediction_horizon_s = prediction_horizon_s;
   sc.loop.plc_cycle_s = link.scan_s;
-  sc.loop.timed_commands = timed_commands;
   // Above 5 ms, D-hat read 0.8 periods ahead (the scenario refuses less).
   if (dt_s > 0.005) sc.controller.rlc.learning_lead_s = 0.8 * dt_s;
   ScenarioPlc::Config c;
@@ -333,14 +331,11 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   });
   out.plc_torn = plc.torn_reads();
   out.late = plc.late_periods();
-  out.late_setpoints = plc.program().late_setpoints();
   std::printf(
-      "dt %.1f ms, job median %.1f ms, scan %.1f ms, prediction %.1f ms%s: %d training cycles, "
-      "last RMS %.4f / %.4f deg, %llu late periods, %llu late setpoints, %llu torn\n",
+      "dt %.1f ms, job median %.1f ms, scan %.1f ms, prediction %.1f ms: %d training cycles, "
+      "last RMS %.4f / %.4f deg, %llu late periods, %llu torn\n",
       dt_s * 1e3, link.job_median_s * 1e3, link.scan_s * 1e3, prediction_horizon_s * 1e3,
-      timed_commands ? ", timed" : "", out.trained, out.rms_deg[0], out.rms_deg[1],
-      static_cast<unsigned long long>(out.late),
-      static_cast<unsigned long long>(out.late_setpoints),
+      out.trained, out.rms_deg[0], out.rms_deg[1], static_cast<unsigned long long>(out.late),
       static_cast<unsigned long long>(out.plc_torn));
   return out;
 }
@@ -381,12 +376,13 @@ std::array<double, 2> worst_from(const SessionRun& r, std::size_t first) {
   return w;
 }
 
-// Learning at a 10 ms period over a fast link, 200 gait cycles (10 min): with
-// D-hat read 0.8 periods ahead the learned profile holds, cycles 100..200
-// within 0.03° (without the lead the hip drifted past 0.9° by cycle 200:
-// ARCHITECTURE.md, "Learning at a long period").
+// Learning at a 10 ms period over a fast link (0.2 ms jobs, a 1 ms PLC cycle,
+// its delay predicted over 2 ms), 200 gait cycles (10 min): with D-hat read
+// 0.8 periods ahead the learned profile holds, cycles 100..200 within 0.03°
+// (without the lead the hip drifted past 0.9° by cycle 200; with it but the
+// delay not predicted, to 0.27°: ARCHITECTURE.md, "Learning at a long period").
 TEST(VirtualS71200Session, LearningAtTenMillisecondsHoldsTwoHundredCycles) {
-  const SessionRun r = run_session(0.010, link_of(0.0001, 0.0001), 200);
+  const SessionRun r = run_session(0.010, link_of(0.0002, 0.001), 200, 0.002);
   EXPECT_FALSE(r.faulted);
   ASSERT_EQ(r.trained, 200);
   const auto worst = worst_from(r, 100);
