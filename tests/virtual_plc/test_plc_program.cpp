@@ -863,9 +863,9 @@ TEST(PlcTimedSetpoints, TooFarAheadIsRejectedJustInsideIsNot) {
 TEST(PlcTimedSetpoints, CycleDifferenceWrapsAround) {
   constexpr std::int32_t kMax = std::numeric_limits<std::int32_t>::max();
   constexpr std::int32_t kMin = std::numeric_limits<std::int32_t>::min();
-  EXPECT_EQ(vp::cycles_after(kMin + 1, kMax - 1), 3);
-  EXPECT_EQ(vp::cycles_after(kMax - 1, kMin + 1), -3);
-  EXPECT_EQ(vp::cycles_after(5, 5), 0);
+  EXPECT_EQ(rlc::cycles_after(kMin + 1, kMax - 1), 3);
+  EXPECT_EQ(rlc::cycles_after(kMax - 1, kMin + 1), -3);
+  EXPECT_EQ(rlc::cycles_after(5, 5), 0);
 }
 
 // --- feedback bytes -----------------------------------------------------

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdint>
 
 namespace rlc {
 
@@ -51,6 +52,16 @@ constexpr Scalar saturate_unit(Scalar x) noexcept {
 template <typename Scalar>
 constexpr Scalar sign(Scalar x) noexcept {
   return Scalar((Scalar(0) < x) - (x < Scalar(0)));
+}
+
+/// a − b of two PLC cycle counters, wrapping as the DINT counters do (a
+/// counter just past 2147483647 is still after one just before it).
+constexpr std::int32_t cycles_after(std::int32_t a, std::int32_t b) noexcept {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
+}
+/// Counter `a` moved by `n` cycles, wrapping.
+constexpr std::int32_t cycles_plus(std::int32_t a, std::int32_t n) noexcept {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) + static_cast<std::uint32_t>(n));
 }
 
 }  // namespace rlc

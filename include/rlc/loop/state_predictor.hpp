@@ -36,6 +36,7 @@
 
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/cable/rope_kinematics.hpp"
+#include "rlc/core/math.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
 #include "rlc/model/leg_model.hpp"
@@ -136,8 +137,6 @@ class PredictingTransport {
     return s;
   }
 
-  /// PLC cycle the next timed command acts from (valid once a sample was read).
-  std::int32_t next_apply_cycle() const noexcept { return next_apply_; }
   Scalar horizon_s() const noexcept { return cfg_.horizon_s; }
   const Vector2& disturbance_nm() const noexcept { return disturbance_; }
   Inner& inner() noexcept { return inner_; }
@@ -180,7 +179,7 @@ class PredictingTransport {
     const Scalar horizon = cfg_.horizon_s / cfg_.plc_cycle_s;  // cycles
     const Scalar period = cfg_.period_s / cfg_.plc_cycle_s;
     const auto anchor = [&] {
-      next_apply_ = wrapping_add(sample_cycle_, std::int32_t(std::lround(horizon)));
+      next_apply_ = cycles_plus(sample_cycle_, std::int32_t(std::lround(horizon)));
       grid_fraction_ = 0;
       margin_ = horizon;
       grid_started_ = true;
@@ -189,25 +188,19 @@ class PredictingTransport {
     grid_fraction_ += period;
     const Scalar whole = std::floor(grid_fraction_);
     grid_fraction_ -= whole;
-    next_apply_ = wrapping_add(next_apply_, std::int32_t(whole));
+    next_apply_ = cycles_plus(next_apply_, std::int32_t(whole));
     if (!new_sample) return;
-    const Scalar margin = Scalar(wrapping_difference(next_apply_, sample_cycle_));
+    const Scalar margin = Scalar(cycles_after(next_apply_, sample_cycle_));
     // Half a period off: the PC skipped a period or the PLC restarted.
     if (std::abs(margin - horizon) > Scalar(0.5) * period + 2) return anchor();
     margin_ += kMarginGain * (margin - margin_);
     if (margin_ < horizon - 1) {
-      next_apply_ = wrapping_add(next_apply_, 1);
+      next_apply_ = cycles_plus(next_apply_, 1);
       margin_ += 1;
     } else if (margin_ > horizon + 1) {
-      next_apply_ = wrapping_add(next_apply_, -1);
+      next_apply_ = cycles_plus(next_apply_, -1);
       margin_ -= 1;
     }
-  }
-  static std::int32_t wrapping_add(std::int32_t a, std::int32_t b) noexcept {
-    return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) + static_cast<std::uint32_t>(b));
-  }
-  static std::int32_t wrapping_difference(std::int32_t a, std::int32_t b) noexcept {
-    return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
   }
   /// Weight of a new sample in the margin's average (about 50 samples).
   static constexpr Scalar kMarginGain = Scalar(0.02);

@@ -9,6 +9,7 @@
 // not depend on the codec version.
 #pragma once
 
+#include "rlc/core/math.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/transport/s7/big_endian.hpp"
 
@@ -153,11 +154,6 @@ struct PlcCommand {
   std::array<std::array<float, kRopes>, kLegs> tension_n{};
   std::int32_t apply_at_cycle{0};  ///< cycle from which a torque command's tensions act
 };
-
-/// DINT difference a − b with wrap-around (the counters wrap).
-constexpr std::int32_t cycles_after(std::int32_t a, std::int32_t b) noexcept {
-  return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
-}
 
 enum class CommandCheck : std::uint8_t {
   kAccepted,
