@@ -65,7 +65,8 @@ struct Options {
   bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false}, await_echo{false},
       reset_plc_fault{false};
   double ramp_s{SessionConfig{}.ramp_s}, guidance{1.0}, speed{0};
-  int max_deadline_misses{SessionConfig{}.max_deadline_misses};
+  double max_late_s{SessionConfig{}.max_late_s};
+  int max_deadline_misses{0};  // the old flag, refused naming --max-late-s
   double io_periods{SessionConfig{}.io_periods};
 };
 
@@ -280,10 +281,13 @@ int run_session(int argc, char** argv) {
   app.add_flag("--realtime-priority", o.realtime_priority,
                "with --plc: request SCHED_FIFO for the loop thread (says so when refused)");
   app.add_flag("--lock-memory", o.lock_memory, "with --plc: request mlockall");
-  app.add_option("--max-deadline-misses", o.max_deadline_misses,
-                 "with --plc: late periods in a row tolerated before the deadline fault "
-                 "(default 3; a period is late when it starts more than dt/2 after its deadline)")
-      ->check(examples::in_range(0, 1000000));
+  app.add_option("--max-late-s", o.max_late_s,
+                 "with --plc: late periods in a row tolerated for up to this long before the "
+                 "deadline fault (s, default 0.003 = 3 periods at 1 kHz; a period is late when "
+                 "it starts more than dt/2 after its deadline)")
+      ->check(examples::in_range(0.0, 60.0));
+  const auto* old_deadline_opt =  // the old count: refused below, naming its replacement
+      app.add_option("--max-deadline-misses", o.max_deadline_misses)->group("");
   app.add_flag("--await-echo", o.await_echo,
                "with --plc: read the feedback again (until its deadline) until it echoes the "
                "last command, for a PLC that answers within the period but not always before "
@@ -316,6 +320,10 @@ int run_session(int argc, char** argv) {
       "freezes learning and ends the run with exit code 1. Check the patient and the robot "
       "before running again.");
   if (const auto code = cli.parse(argc, argv)) return *code;
+  if (old_deadline_opt->count() > 0)
+    throw examples::UsageError{
+        "--max-deadline-misses moved to --max-late-s (seconds, not periods: 3 periods at 1 kHz "
+        "= 0.003)"};
 
   Scenario sc = scenario_options.load().scenario;
   examples::override_from(cycles_opt, o.cycles, sc.simulation.cycles);
@@ -340,7 +348,7 @@ int run_session(int argc, char** argv) {
   cfg.profile_path = o.profile;
   cfg.fresh_start = o.fresh;
   cfg.patient_id = o.patient;
-  cfg.max_deadline_misses = o.max_deadline_misses;
+  cfg.max_late_s = o.max_late_s;
   cfg.io_periods = o.io_periods;
   if (!o.out_dir.empty())
     cfg.log_path = (examples::prepare_output_dir(o.out_dir) / "session_log.csv").string();

@@ -284,7 +284,7 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(sa.max_tracking_error_rad, sb.max_tracking_error_rad, w + ".safety.max_tracking_error");
   same(sa.max_torque_nm, sb.max_torque_nm, w + ".safety.max_torque_nm");
   same(sa.max_stale_s, sb.max_stale_s, w + ".safety.max_stale_s");
-  same(sa.max_write_failures, sb.max_write_failures, w + ".safety.max_write_failures");
+  same(sa.max_write_failure_s, sb.max_write_failure_s, w + ".safety.max_write_failure_s");
   same(sa.max_infeasible_periods, sb.max_infeasible_periods, w + ".safety.max_infeasible");
   same(sa.check_plc_status, sb.check_plc_status, w + ".safety.check_plc_status");
 

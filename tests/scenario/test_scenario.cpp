@@ -10,6 +10,7 @@
 
 #include "alloc_counter.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -339,41 +340,77 @@ TEST(ScenarioParse, TrackingErrorLimitHasOneHome) {
   }
 }
 
-// The stale window is set in seconds: the supervisor bridges the whole
-// periods within it, so a change of period keeps the window's time. Values on
-// and just off a whole number of periods, and the old key refused by name.
-TEST(ScenarioParse, StaleWindowIsTheWholePeriodsWithinMaxStaleS) {
+// The [safety] windows are set in seconds: the supervisor counts the whole
+// periods within each, so a change of period keeps its time. Values on and
+// just off a whole number of periods; a window under one period refused
+// naming its key (at 10 ms the 1 kHz defaults would bridge nothing); out of
+// range and the old counts refused by name.
+TEST(ScenarioParse, SafetyWindowsAreTheWholePeriodsWithinTheirTime) {
   const std::string head = "format_version = 1\n[patient]\nheight_m = 1.75\nmass_kg = 70.0\n";
-  EXPECT_EQ(Scenario::builtin_default().supervisor_config().max_stale_periods, 2);
-  for (const auto& [dt, stale, periods] : {std::tuple{0.001, 0.002, 2},
-                                           {0.01, 0.02, 2},
-                                           {0.01, 0.03, 3},
-                                           {0.01, 0.0299, 2},
-                                           {0.01, 0.015, 1},
-                                           {0.01, 0.0099, 0},
-                                           {0.002, 0.1, 50},
-                                           {0.005, 0.0, 0}}) {
-    const Scenario s =
-        parse_scenario(head + "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
-                       std::to_string(0.8 * dt) +  // > 5 ms
-                       "\n[simulation]\ndt_s = " + std::to_string(dt) +
-                       "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\n");
-    EXPECT_EQ(s.supervisor_config().max_stale_periods, periods) << dt << " " << stale;
+  // dt and the three windows (stale, hold, write failures), in seconds.
+  const auto parse = [&](double dt, double stale, double hold, double write) {
+    return parse_scenario(
+        head + "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
+        std::to_string(0.8 * dt) + "\n[simulation]\ndt_s = " + std::to_string(dt) +
+        "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\nhold_last_command_s = " +
+        std::to_string(hold) + "\nmax_write_failure_s = " + std::to_string(write) + "\n");
+  };
+  const auto defaults = Scenario::builtin_default().supervisor_config();
+  EXPECT_EQ(defaults.max_stale_periods, 2);
+  EXPECT_EQ(defaults.max_write_failures, 2);
+  for (const auto& [dt, window, periods] : {std::tuple{0.001, 0.002, 2},
+                                            {0.001, 0.001999, 1},
+                                            {0.01, 0.02, 2},
+                                            {0.01, 0.03, 3},
+                                            {0.01, 0.0299, 2},
+                                            {0.01, 0.015, 1},
+                                            {0.01, 0.01, 1},
+                                            {0.002, 0.1, 50},
+                                            {0.005, 0.0, 0}}) {
+    const auto stale = parse(dt, window, 0, 0).supervisor_config();
+    EXPECT_EQ(stale.max_stale_periods, periods) << dt << " " << window;
+    const auto write = parse(dt, 0, 0, window).supervisor_config();
+    EXPECT_EQ(write.max_write_failures, periods) << dt << " " << window;
   }
-  for (const char* bad : {"-0.001", "nan", "61.0"}) {
-    try {
-      (void)parse_scenario(head + "[safety]\nmax_stale_s = " + std::string(bad) + "\n");
-      ADD_FAILURE() << bad << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("safety.max_stale_s"), std::string::npos) << e.what();
+  // Under one period: refused, whichever window, naming it.
+  for (const double under : {0.0099, 1e-6}) {
+    const std::array<std::pair<const char*, std::array<double, 3>>, 3> cases = {{
+        {"safety.max_stale_s", {under, 0, 0}},
+        {"safety.hold_last_command_s", {0.02, under, 0}},
+        {"safety.max_write_failure_s", {0, 0, under}},
+    }};
+    for (const auto& [key, w] : cases) {
+      try {
+        (void)parse(0.01, w[0], w[1], w[2]);
+        ADD_FAILURE() << key << " = " << under << " was accepted at dt 0.01";
+      } catch (const ConfigError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find(key), std::string::npos) << what;
+        EXPECT_NE(what.find("shorter than one period (simulation.dt_s = 0.01 s)"),
+                  std::string::npos)
+            << what;
+      }
     }
   }
-  try {
-    (void)parse_scenario(head + "[safety]\nmax_stale_periods = 2\n");
-    ADD_FAILURE() << "the old key was accepted";
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("moved to safety.max_stale_s"), std::string::npos)
-        << e.what();
+  for (const char* key : {"max_stale_s", "max_write_failure_s"})
+    for (const char* bad : {"-0.001", "nan", "61.0"}) {
+      try {
+        (void)parse_scenario(head + "[safety]\n" + key + " = " + std::string(bad) + "\n");
+        ADD_FAILURE() << key << " = " << bad << " was accepted";
+      } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string("safety.") + key), std::string::npos)
+            << e.what();
+      }
+    }
+  for (const auto& [old_key, moved] :
+       {std::pair{"max_stale_periods = 2", "moved to safety.max_stale_s"},
+        {"max_write_failures = 2", "moved to safety.max_write_failure_s"}}) {
+    try {
+      (void)parse_scenario(head + "[safety]\n" + old_key + "\n");
+      ADD_FAILURE() << old_key << " was accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(moved), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -386,7 +423,9 @@ TEST(ScenarioParse, LearningLeadAboveFiveMillisecondsLiesInItsWindow) {
     return parse_scenario(head +
                           "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
                           std::to_string(lead) + "\ntheta = " + std::to_string(theta) +
-                          "\n[simulation]\ndt_s = " + std::to_string(dt) + "\n");
+                          "\n[simulation]\ndt_s = " + std::to_string(dt) +
+                          "\n[safety]\nmax_stale_s = 0.0\nhold_last_command_s = 0.0\n"
+                          "max_write_failure_s = 0.0\n");
   };
   for (const auto& [dt, lead] :
        {std::pair{0.005, 0.0}, {0.01, 0.007}, {0.01, 0.012}, {0.0075, 0.00525}, {0.0075, 0.009}})

@@ -501,7 +501,7 @@ TEST(Session, OperatorThreadDrivesAPacedSessionThroughTheMailbox) {
   SessionConfig cfg = quick_session(0.3);
   // This test is about the threads, not the timing: a shared CI machine
   // without SCHED_FIFO wakes late now and then (DeadlineMisses* tests the budget).
-  cfg.max_deadline_misses = 1000;
+  cfg.max_late_s = 1.0;  // 1000 periods
   test::with_rlc_session(sc, plc, cfg, [&](auto& s) {
     RunnerConfig runner;
     runner.period = std::chrono::milliseconds(1);

@@ -92,9 +92,11 @@ TEST(SessionParts, BadSessionSettingsNameTheField) {
   c.guidance = 1.0 + 1e-12;
   expect_field(c, "session.guidance");
   c = {};
-  c.max_deadline_misses = -1;
-  expect_field(c, "session.max_deadline_misses");
-  c = {};
+  for (const double bad : {-0.001, 60.001, std::nan("")}) {
+    c.max_late_s = bad;
+    expect_field(c, "session.max_late_s");
+    c = {};
+  }
   c.late_fraction = 0;
   expect_field(c, "session.late_fraction");
   c = {};
@@ -164,13 +166,14 @@ TEST(SessionParts, SupervisorMustAgreeWithTheSolverAndTheLoop) {
 }
 
 // A period is late when it starts more than late_fraction × dt after its
-// deadline, or when deadlines were skipped; more than max_deadline_misses late
-// periods in a row latch kDeadlineMiss (the safe output in that period).
+// deadline, or when deadlines were skipped; late periods in a row for longer
+// than max_late_s (3 periods at 1 ms) latch kDeadlineMiss (the safe output in
+// that period).
 TEST(SessionParts, DeadlineMissesPastTheBudgetLatchAFault) {
   const Scenario sc = test::session_scenario();
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
   SessionConfig cfg = quick_session(0.5);
-  cfg.max_deadline_misses = 3;
+  cfg.max_late_s = 0.003;
   with_session(sc, plc, cfg, [&](auto& s) {
     const std::int64_t dt = 1'000'000;
     std::int64_t deadline = 1'000'000'000;
@@ -213,6 +216,22 @@ TEST(SessionParts, DeadlineMissesPastTheBudgetLatchAFault) {
     (void)s.step(&p);
     EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kDeadlineMiss);
   });
+  // The window is the whole periods within max_late_s: just under 3 ms
+  // tolerates 2 late periods in a row, 0 none.
+  for (const auto& [window_s, tolerated] : {std::pair{0.0029999, 2}, {0.0, 0}}) {
+    Plc plc3(simulated_plc_config(sc), sc.disturbance_model());
+    cfg.max_late_s = window_s;
+    with_session(sc, plc3, cfg, [&](auto& s) {
+      std::int64_t deadline = 0;
+      for (int k = 0; k <= tolerated + 1; ++k) {
+        EXPECT_FALSE(s.supervisor().faulted()) << window_s << " late period " << k;
+        deadline += 1'000'000;
+        PeriodInfo p{0, std::chrono::nanoseconds(k == 0 ? 0 : 1'000'000), deadline};
+        (void)s.step(&p);
+      }
+      EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kDeadlineMiss) << window_s;
+    });
+  }
 }
 
 }  // namespace

@@ -293,6 +293,11 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   sc.loop.plc_cycle_s = link.scan_s;
   // Above 5 ms, D-hat read 0.8 periods ahead (the scenario refuses less).
   if (dt_s > 0.005) sc.controller.rlc.learning_lead_s = 0.8 * dt_s;
+  // No feedback gap bridged, two failed writes and three late periods in a
+  // row tolerated (the 1 kHz defaults in seconds are under one period here).
+  sc.safety.max_stale_s = 0;
+  sc.safety.hold_last_command_s = 0;
+  sc.safety.max_write_failure_s = 2 * dt_s;
   ScenarioPlc::Config c;
   c.leg = rlc::simulated_plc_config(sc);
   c.program = vp::stand_in_parameters(c.leg.preload_n, c.leg.max_tension_n);
@@ -301,6 +306,7 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   ScenarioPlc plc(c, sc.disturbance_model());
   rlc::SessionConfig cfg;
   cfg.ramp_s = 2.0;
+  cfg.max_late_s = 3 * dt_s;
   SessionRun out;
   rlc::with_session(sc, plc, cfg, [&](auto& s) {
     (void)s.handle({rlc::OperatorCommandKind::kStart, 0, 1});

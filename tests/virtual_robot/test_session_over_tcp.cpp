@@ -73,7 +73,7 @@ std::vector<std::string> plc_args(const VirtualRobotRig& rig, const std::string&
   a.insert(a.end(), {"--port", std::to_string(rig.port)});
   a.insert(a.end(), {"--db-command", std::to_string(VirtualRobotRig::kCommandDb)});
   a.insert(a.end(), {"--db-feedback", std::to_string(VirtualRobotRig::kFeedbackDb)});
-  a.insert(a.end(), {"--io-periods", "20", "--max-deadline-misses", "1000000", "--await-echo"});
+  a.insert(a.end(), {"--io-periods", "20", "--max-late-s", "60", "--await-echo"});
   return a;
 }
 

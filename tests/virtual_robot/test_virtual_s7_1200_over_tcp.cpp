@@ -47,8 +47,11 @@ struct VirtualPlc {
               return link;
             }(),
             RLC_VIRTUAL_S7_1200_EXE) {}
+  /// plc_loop's arguments for `scenario` (slow_link_scenario: late periods in
+  /// a row bridged for three of its 10 ms periods, as its stale window).
   std::vector<std::string> plc_args(const std::string& scenario) const {
-    return {"--scenario", scenario, "--plc", "127.0.0.1", "--port", std::to_string(port)};
+    return {"--scenario",         scenario,       "--plc", "127.0.0.1", "--port",
+            std::to_string(port), "--max-late-s", "0.03"};
   }
   /// The summary line printed at SIGTERM (job median and p99).
   std::string stop() {
@@ -73,7 +76,7 @@ std::string slow_link_scenario(const Scratch& s) {
        {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
        {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
        {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.05 "},
-       {"max_write_failures = 2\n", "max_write_failures = 4\n"}});
+       {"max_write_failure_s = 0.002 ", "max_write_failure_s = 0.04 "}});
 }
 
 const std::vector<std::string> kTwoMillisecondLink = {"--job-median-ms", "2", "--scan-ms", "1"};

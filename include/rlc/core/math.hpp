@@ -64,4 +64,12 @@ constexpr std::int32_t cycles_plus(std::int32_t a, std::int32_t n) noexcept {
   return static_cast<std::int32_t>(static_cast<std::uint32_t>(a) + static_cast<std::uint32_t>(n));
 }
 
+/// The whole periods of `period_s` within a time window of `window_s` (a
+/// window set in seconds, counted in periods): 0 for a window shorter than a
+/// period; the 1e-9 keeps 0.02 / 0.01 at 2 despite rounding.
+inline int whole_periods(double window_s, double period_s) noexcept {
+  const double periods = std::floor(window_s / period_s + 1e-9);
+  return periods >= 0 && periods < 1e9 ? static_cast<int>(periods) : 0;
+}
+
 }  // namespace rlc

@@ -3,6 +3,8 @@
 // constructors and configure(); never in the real-time path.
 #pragma once
 
+#include "rlc/core/math.hpp"
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -68,6 +70,19 @@ void require_in_range(std::string_view field, T value, T lo, T hi) {
     std::ostringstream reason;
     reason << "must lie in [" << lo << ", " << hi << "]";
     detail::throw_config_error(field, value, reason.str());
+  }
+}
+
+/// A time window counted in whole periods (whole_periods): 0 (none) or at
+/// least one period of `period_s` (named `period_field`). A shorter window
+/// would bridge no period, so it is refused rather than read as 0.
+inline void require_zero_or_a_period(std::string_view field, double window_s,
+                                     std::string_view period_field, double period_s) {
+  if (window_s > 0 && period_s > 0 && whole_periods(window_s, period_s) == 0) {
+    std::ostringstream reason;
+    reason << "is shorter than one period (" << period_field << " = " << period_s
+           << " s) and would bridge none; use 0 for none or at least " << period_s;
+    detail::throw_config_error(field, window_s, reason.str());
   }
 }
 

@@ -53,7 +53,8 @@ struct SupervisorConfig {
   int max_stale_periods{2};
   /// Within that window, the first periods without fresh feedback repeat the
   /// last supervised command (SafetyVerdict::kHoldLast) instead of the
-  /// preload, for at most this long (s, ≥ 0; 0: the preload at once; never
+  /// preload, for at most this long (s: 0, the preload at once, or at least
+  /// one period; the whole periods within it count; never
   /// longer than the stale window, which latches the fault). A PLC
   /// that echoes every other period then gets a steady command, not a square
   /// wave between the training tensions and T_min.
@@ -93,6 +94,8 @@ struct SupervisorConfig {
     if (max_stale_periods < 0)
       detail::throw_config_error("supervisor.max_stale_periods", max_stale_periods, "must be >= 0");
     require_non_negative("supervisor.hold_last_command_s", hold_last_command_s);
+    require_zero_or_a_period("supervisor.hold_last_command_s", double(hold_last_command_s),
+                             "supervisor.period_s", double(period_s));
     if (!(rope_force_tolerance_n > 0))
       detail::throw_config_error("supervisor.rope_force_tolerance_n", rope_force_tolerance_n,
                                  "must be > 0 (inf: no check)");

@@ -175,14 +175,18 @@ struct SafetyScenario {
   /// Feedback gaps bridged before the stale / timeout fault (s, [0, 60]): the
   /// supervisor's window is the whole periods within it, floor(max_stale_s /
   /// dt_s) (2 at the default 1 kHz). In seconds so that a change of period
-  /// keeps the window's time.
+  /// keeps the window's time. This and the two windows below are 0 or at
+  /// least one period: the 1 kHz defaults are refused at 10 ms, not read as 0.
   double max_stale_s{0.002};
   /// A missed echo repeats the last supervised command this long (s), within
   /// the stale window; the built-in default is that whole window at 1 kHz.
   double hold_last_command_s{0.002};
   double rope_force_tolerance_n{presets::leg_supervisor<double>().rope_force_tolerance_n};
   double rope_force_time_s{presets::leg_supervisor<double>().rope_force_time_s};
-  int max_write_failures{presets::leg_supervisor<double>().max_write_failures};
+  /// Failed command writes in a row bridged for up to this long (s, [0, 60]):
+  /// the supervisor's count is the whole periods within it (2 at 1 kHz);
+  /// one more latches the command heartbeat fault.
+  double max_write_failure_s{0.002};
   int max_infeasible_periods{presets::leg_supervisor<double>().max_infeasible_periods};
   bool check_plc_status{presets::leg_supervisor<double>().check_plc_status};
 };
@@ -534,12 +538,8 @@ struct Scenario {
 
   /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
   /// tension bounds of [ropes].
-  /// safety.max_stale_s in whole periods of simulation.dt_s (the 1e-9 keeps
-  /// 0.02 / 0.01 at 2 despite rounding); 0 for a window shorter than a period.
-  int stale_window_periods() const {
-    const double periods = std::floor(safety.max_stale_s / simulation.dt_s + 1e-9);
-    return periods >= 0 && periods < 1e9 ? static_cast<int>(periods) : 0;
-  }
+  /// safety.max_stale_s in whole periods of simulation.dt_s.
+  int stale_window_periods() const { return whole_periods(safety.max_stale_s, simulation.dt_s); }
 
   SupervisorConfig<double, 2, 6> supervisor_config() const {
     SupervisorConfig<double, 2, 6> c;
@@ -553,7 +553,7 @@ struct Scenario {
     c.max_torque_nm = safety.max_torque_nm;
     c.tension = ropes.tension;
     c.max_stale_periods = stale_window_periods();
-    c.max_write_failures = safety.max_write_failures;
+    c.max_write_failures = whole_periods(safety.max_write_failure_s, simulation.dt_s);
     c.hold_last_command_s = safety.hold_last_command_s;
     c.rope_force_tolerance_n = safety.rope_force_tolerance_n;
     c.rope_force_time_s = safety.rope_force_time_s;
@@ -570,10 +570,11 @@ struct Scenario {
     validate_controller();
     validate_disturbance();
     validate_ropes();
+    validate_simulation();
+    validate_windows();
     validate_safety();
     validate_loop();
     validate_transport();
-    validate_simulation();
     validate_plausibility();
   }
 
@@ -694,6 +695,7 @@ struct Scenario {
   /// supervisor refuses it otherwise).
   void validate_safety() const {
     require_in_range("safety.max_stale_s", safety.max_stale_s, 0.0, 60.0);
+    require_in_range("safety.max_write_failure_s", safety.max_write_failure_s, 0.0, 60.0);
     detail::relay_config_error(
         {{"supervisor.position_limits.lower_rad", "safety.position_lower_rad"},
          {"supervisor.position_limits.upper_rad", "safety.position_upper_rad"},
@@ -756,6 +758,15 @@ struct Scenario {
       detail::throw_config_error("transport.s7.command_offset", t.command_offset, "must be even");
     if (t.feedback_offset % 2 != 0)
       detail::throw_config_error("transport.s7.feedback_offset", t.feedback_offset, "must be even");
+  }
+
+  /// The [safety] windows are set in seconds and counted in periods: under
+  /// one period is refused (at 10 ms the 1 kHz defaults would bridge nothing).
+  void validate_windows() const {
+    for (const auto& [key, window_s] : {std::pair{"safety.max_stale_s", safety.max_stale_s},
+                                        {"safety.hold_last_command_s", safety.hold_last_command_s},
+                                        {"safety.max_write_failure_s", safety.max_write_failure_s}})
+      require_zero_or_a_period(key, window_s, "simulation.dt_s", simulation.dt_s);
   }
 
   void validate_simulation() const {

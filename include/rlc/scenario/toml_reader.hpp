@@ -316,12 +316,13 @@ inline void read_ropes(const Table& root, Scenario& s) {
 }
 
 inline void read_safety(const Table& root, Scenario& s) {
-  const auto t = root.table(
-      "safety", {"position_lower_rad", "position_upper_rad", "position_margin_rad",
-                 "trajectory_tolerance_rad", "max_velocity_rad_s", "max_position_jump_rad",
-                 "max_tracking_error_rad", "max_torque_nm", "max_stale_s", "max_stale_periods",
-                 "hold_last_command_s", "rope_force_tolerance_n", "rope_force_time_s",
-                 "max_write_failures", "max_infeasible_periods", "check_plc_status"});
+  const auto t =
+      root.table("safety", {"position_lower_rad", "position_upper_rad", "position_margin_rad",
+                            "trajectory_tolerance_rad", "max_velocity_rad_s",
+                            "max_position_jump_rad", "max_tracking_error_rad", "max_torque_nm",
+                            "max_stale_s", "max_stale_periods", "hold_last_command_s",
+                            "rope_force_tolerance_n", "rope_force_time_s", "max_write_failure_s",
+                            "max_write_failures", "max_infeasible_periods", "check_plc_status"});
   if (!t) return;
   auto& d = s.safety;
   t->vector("position_lower_rad", d.position_limits.lower_rad, kJoints);
@@ -339,7 +340,10 @@ inline void read_safety(const Table& root, Scenario& s) {
   t->number("hold_last_command_s", d.hold_last_command_s);
   t->number("rope_force_tolerance_n", d.rope_force_tolerance_n);
   t->number("rope_force_time_s", d.rope_force_time_s);
-  t->integer("max_write_failures", d.max_write_failures);
+  t->number("max_write_failure_s", d.max_write_failure_s);
+  t->forbid("max_write_failures",
+            "moved to safety.max_write_failure_s (seconds, not a count: the window keeps its "
+            "time when simulation.dt_s changes; 2 failures at 1 ms = 0.002)");
   t->integer("max_infeasible_periods", d.max_infeasible_periods);
   t->boolean("check_plc_status", d.check_plc_status);
 }

@@ -307,7 +307,7 @@ inline std::string to_toml(const Scenario& s) {
   w.key("rope_force_tolerance_n", toml_float(sf.rope_force_tolerance_n),
         "measured vs commanded rope force");
   w.key("rope_force_time_s", toml_float(sf.rope_force_time_s), "for longer than this: fault");
-  w.key("max_write_failures", std::to_string(sf.max_write_failures));
+  w.key("max_write_failure_s", toml_float(sf.max_write_failure_s), "bridged failed writes (s)");
   w.key("max_infeasible_periods", std::to_string(sf.max_infeasible_periods));
   w.key("check_plc_status", sf.check_plc_status ? "true" : "false");
 

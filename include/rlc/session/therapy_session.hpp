@@ -18,7 +18,7 @@
 //
 // Per period (step): deadline accounting (a period starting more than
 // late_fraction × dt after its deadline, or deadlines skipped after an
-// overrun, is late; more than max_deadline_misses late periods in a row latch
+// overrun, is late; late periods in a row for longer than max_late_s latch
 // kDeadlineMiss) → operator commands → state logic (hold, soft-start ramp,
 // guidance, learning) → ControlLoop::step → fault detection → ramp advance
 // and transitions → per-cycle RMS → log record → status snapshot.
@@ -41,6 +41,7 @@
 #pragma once
 
 #include "rlc/cable/rope_geometry.hpp"
+#include "rlc/core/math.hpp"
 #include "rlc/learning/learned_profile.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/soft_start.hpp"
@@ -74,7 +75,9 @@ namespace rlc {
 struct SessionConfig {
   double ramp_s{4.0};          ///< soft start and soft stop duration (s), > 0
   double guidance{1.0};        ///< guidance on the gait, [0, 1]; changes are ramped
-  int max_deadline_misses{3};  ///< late periods in a row tolerated; one more latches
+  /// Late periods in a row tolerated for up to this long (s, [0, 60]): the
+  /// whole periods within it (3 at 1 kHz); one more latches kDeadlineMiss.
+  double max_late_s{0.003};
   double late_fraction{0.5};   ///< late: start > late_fraction × dt after the deadline, (0, 1]
   /// The write must complete within io_periods × dt of the period's deadline,
   /// the read within half of that (defaults: 0.45 dt and 0.9 dt, inside the
@@ -94,9 +97,7 @@ struct SessionConfig {
   void validate() const {
     require_positive("session.ramp_s", ramp_s);
     require_in_range("session.guidance", guidance, 0.0, 1.0);
-    if (max_deadline_misses < 0)
-      detail::throw_config_error("session.max_deadline_misses", max_deadline_misses,
-                                 "must be >= 0");
+    require_in_range("session.max_late_s", max_late_s, 0.0, 60.0);
     if (!(late_fraction > 0 && late_fraction <= 1))
       detail::throw_config_error("session.late_fraction", late_fraction, "must lie in (0, 1]");
     if (!(io_periods > 0 && io_periods <= 100))
@@ -216,7 +217,8 @@ class TherapySession {
               checked_supervisor(controller_.trajectory(), supervisor_config, loop_config, solver)),
         mailbox_(config.mailbox_capacity, "session.mailbox_capacity"),
         guidance_target_(Scalar(config.guidance)),
-        dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)) {
+        dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)),
+        max_late_periods_(late_window_periods(config_.max_late_s, double(loop_config.dt_s))) {
     loop_.supervisor().set_hold(true);
     loop_.set_mode(PlcMode::kIdle);
     if constexpr (kLearns) {
@@ -384,6 +386,11 @@ class TherapySession {
     c.validate();
     return c;
   }
+  // max_late_s in whole periods of the loop's dt (under one period refused).
+  static int late_window_periods(double max_late_s, double dt_s) {
+    require_zero_or_a_period("session.max_late_s", max_late_s, "the loop's dt_s", dt_s);
+    return whole_periods(max_late_s, dt_s);
+  }
 
   // The supervisor must judge the loop's period and the bounds the loop writes
   // within (its preload is the safe output): one value each, checked here.
@@ -424,7 +431,7 @@ class TherapySession {
     if (late) ++consecutive_late_;
     consecutive_late_ = std::min(consecutive_late_, 1 << 30);
     if (late || skipped > 0) ++late_periods_;
-    if (consecutive_late_ > config_.max_deadline_misses && !loop_.supervisor().faulted())
+    if (consecutive_late_ > max_late_periods_ && !loop_.supervisor().faulted())
       (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, consecutive_late_);
     if (!late) consecutive_late_ = 0;
     return late || skipped > 0;
@@ -720,6 +727,7 @@ class TherapySession {
   bool learning_allowed_{true};
   Scalar guidance_target_;
   std::int64_t dt_ns_;
+  int max_late_periods_;  ///< config_.max_late_s in whole periods
   double fault_time_s_{0};
 
   bool have_deadline_{false};
