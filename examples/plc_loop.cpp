@@ -281,12 +281,11 @@ int run_session(int argc, char** argv) {
   app.add_flag("--realtime-priority", o.realtime_priority,
                "with --plc: request SCHED_FIFO for the loop thread (says so when refused)");
   app.add_flag("--lock-memory", o.lock_memory, "with --plc: request mlockall");
-  const auto* max_late_opt =
-      app.add_option("--max-late-s", o.max_late_s,
-                     "with --plc: late periods in a row tolerated for up to this long before the "
-                     "deadline fault (s, default 0.003 = 3 periods at 1 kHz; a period is late when "
-                     "it starts more than dt/2 after its deadline)")
-          ->check(examples::in_range(0.0, 60.0));
+  app.add_option("--max-late-s", o.max_late_s,
+                 "with --plc: late periods in a row tolerated for up to this long before the "
+                 "deadline fault (s, default 0.003 = 3 periods at 1 kHz; a period is late when "
+                 "it starts more than dt/2 after its deadline)")
+      ->check(examples::in_range(0.0, 60.0));
   const auto* old_deadline_opt =  // the old count: refused below, naming its replacement
       app.add_option("--max-deadline-misses", o.max_deadline_misses)->group("");
   app.add_flag("--await-echo", o.await_echo,
@@ -327,11 +326,8 @@ int run_session(int argc, char** argv) {
         "= 0.003)"};
 
   Scenario sc = scenario_options.load().scenario;
-  if (max_late_opt->count() == 0 && whole_periods(o.max_late_s, sc.simulation.dt_s) == 0)
-    throw examples::UsageError{
-        "--max-late-s: its default " + std::to_string(o.max_late_s) +
-        " s is under one period of simulation.dt_s = " + std::to_string(sc.simulation.dt_s) +
-        "; give it (e.g. three periods, " + std::to_string(3 * sc.simulation.dt_s) + ")"};
+  // The session's rule, named by the flag (its 3 ms default is refused at 10 ms).
+  require_zero_or_a_period("--max-late-s", o.max_late_s, "simulation.dt_s", sc.simulation.dt_s);
   examples::override_from(cycles_opt, o.cycles, sc.simulation.cycles);
   auto& s7c = sc.transport.s7;
   if (plc_opt->count() > 0) {

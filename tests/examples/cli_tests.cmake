@@ -107,8 +107,9 @@ endforeach()
 rlc_cli_case(patient_sweep.scenario_omega_1e6 2 "omega_1e6.toml:[0-9]+:[0-9]+: trajectory.omega_rad_s" - patient_sweep --scenario ${cli_dir}/omega_1e6.toml)
 # A 10 ms scenario: plc_loop's 3 ms late window is under one of its periods.
 rlc_cli_scenario(ten_ms "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = 0.008\n[simulation]\ndt_s = 0.01\n[safety]\nmax_stale_s = 0.02\nhold_last_command_s = 0.02\nmax_write_failure_s = 0.02")
-rlc_cli_case(plc_loop.late_window_under_a_period 2 "--max-late-s: its default 0.003000 s is under one period of simulation.dt_s = 0.010000" - plc_loop --scenario ${cli_dir}/ten_ms.toml)
-rlc_cli_case(plc_loop.late_window_under_a_period_given 2 "session.max_late_s = 0.0050000000000000001: is shorter than one period" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.005)
+rlc_cli_case(plc_loop.late_window_under_a_period 2 "--max-late-s = 0.0030000000000000001: is shorter than one period \\(simulation.dt_s = 0.01 s\\)" - plc_loop --scenario ${cli_dir}/ten_ms.toml)
+rlc_cli_case(plc_loop.late_window_under_a_period_given 2 "--max-late-s = 0.0050000000000000001: is shorter than one period" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.005)
+rlc_cli_case(plc_loop.late_window_one_period_starts 0 "done" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.01 --cycles 1)
 rlc_cli_case(plc_loop.scenario_same_db 2 "same_db.toml:[0-9]+:[0-9]+: transport.s7.feedback_db" - plc_loop --scenario ${cli_dir}/same_db.toml)
 rlc_cli_case(gait_trajectory.scenario_speed 2 "speed_1e-9.toml:[0-9]+:[0-9]+: trajectory.speed_factor" ${o}/n gait_trajectory --scenario ${cli_dir}/speed_1e-9.toml --out ${o}/n)
 
