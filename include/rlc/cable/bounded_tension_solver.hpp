@@ -1,73 +1,9 @@
-// Bounded tension distribution (docs/design.md §4; beyond the paper's eq. 22):
-//
-//   min ½‖T − T_ref‖²  s.t.  A′T = τ,  T_min ≤ T ≤ T_max,
-//
-// T_ref the reference tension per rope (TensionLimits::reference(), default
-// the midpoint). In δ = T − T_ref, lo = T_min − T_ref ≤ 0 ≤ hi = T_max − T_ref,
-// r = τ − A′T_ref the KKT conditions read δ = clamp(A′ᵀλ, lo, hi), A′δ = r.
-//
-// Method: the dual active-set method of Goldfarb & Idnani (1983) specialised
-// to bounds. The working set S holds ropes fixed at a bound (with the two
-// torque equations they must be linearly independent: the free columns A′_F
-// keep rank 2, so |S| ≤ R − 2). For a given S the free tensions are
-// δ_F = A′_Fᵀλ with (A′_F A′_Fᵀ)λ = r − A′_S δ_S, solved through an LQ
-// factorisation of A′_F, row-pivoted Gram–Schmidt kept unnormalised so that
-// a step takes no square root (MaskedGs; never the normal equations: accurate
-// to eps·‖A′‖‖T‖ even for nearly rank-1 A′). It starts at the pseudo-inverse
-// solution about T_ref (S = ∅), then repeatedly picks the most violated free
-// rope p (ties: the smaller index) and raises its bound multiplier t ≥ 0:
-//   • full step: p reaches its bound and joins S;
-//   • partial step: a multiplier in S reaches zero first (ties: the smaller
-//     index); that rope is released and the same p continues;
-//   • p is dependent on S (A′_{F∖p} rank < 2) and no multiplier can drop:
-//     τ is outside the achievable torque polygon (infeasible).
-// All multipliers stay ≥ 0 (dual feasible) throughout.
-//
-// Pre-check (once, before the first step; a τ that the S = ∅ solution
-// already meets within bounds is feasible and needs none): τ clearly outside
-// the achievable torque polygon goes straight to the minimum-residual
-// fallback below, with 0 iterations. The polygon is the zonotope
-// P = A′T_m + Σ_i [−h_i, h_i] a_i (torque_polygon.hpp), so for every
-// direction n, τ ∈ P implies |nᵀr_m| ≤ Σ_i h_i|a_iᵀn| (r_m = τ − A′T_m), and
-// the excess e(n) = |nᵀr_m| − Σ_i h_i|a_iᵀn| bounds the distance of τ from P
-// below by e(n)/‖n‖₂. The check takes n = a_k⊥ for every rope k (these include all
-// edge normals, so for full-rank A′ some e(a_k⊥) > 0 iff τ ∉ P) and takes the
-// shortcut when e(a_k⊥) > 4·tol·‖a_k‖₁, tol = solve_tolerance()'s torque
-// tolerance 8R·eps·s, s = ‖τ‖₁ + Σ_i ‖a_i‖₁T_max,i. Round-off: the terms of
-// e(a_k⊥) (with those of r_m) sum in magnitude to at most ‖a_k‖₁·s (as
-// T_m + h = T_max), each carries at most R+4 roundings, so the computed e is
-// within (2R+8)·eps·‖a_k‖₁·s ≤ tol·‖a_k‖₁ of the exact one. A shortcut τ is
-// therefore farther than 3·tol from P (‖a_k‖₂ ≤ ‖a_k‖₁): no in-bound T
-// reaches it within tol, so the active-set method could only have ended at
-// this same fallback (status kInfeasible; or, through round-off, at an
-// in-bound T no closer to τ), and the result is unchanged except that
-// `iterations` reads 0. Anything nearer P (inside, on an edge, or up to a few
-// tol outside, the borderline cases) takes the exact path below. Cost:
-// R(R−1)/2 cross products, no square root or division.
-//
-// Iteration bound. Each full step strictly increases ½‖δ‖² (the primal moves
-// with t > 0 and zᵀn_p = 1 − a_pᵀ(A′_F A′_Fᵀ)⁻¹a_p > 0), partial steps never
-// decrease it, and after a full step δ is the unique minimiser with S as
-// equalities, so its value identifies S: no working set recurs after a full
-// step. Hence full steps ≤ W(R) = Σ_{k=1}^{R−2} C(R,k)·2^k (sets of k ropes,
-// each at one of two bounds; W(6) = 472), and since every partial step removes
-// one rope that a full step added, partial steps ≤ full steps. Total
-// iterations ≤ kIterationBound = 2·W(R) (944 for six ropes); the pre-check
-// only ever skips iterations. The bound holds in exact arithmetic;
-// kIterationLimit remains only as a defensive status should round-off ever
-// break the strict increase.
-//
-// Degenerate A′ (the non-pinned columns of rank < 2 to 64·R·eps): the
-// achievable torques form a segment; the exact bounded minimum-residual T is
-// found on it directly (one 1-D clamp problem, share_along_line), status
-// kDegenerate, and TensionResult::exact() is true when τ lies on the segment.
-// Infeasible τ: the exact closest point of the torque polygon
-// (zonotope_min_residual), in-bound tensions, status kInfeasible — or
-// kAtBound when that residual is round-off (τ on the polygon's edge).
-// Pinned ropes (T_min = T_max) are held at their tension throughout.
-// Everything is noexcept and allocation-free.
+// Bounded tension distribution (beyond the paper's eq. 22): min ½‖T − T_ref‖² s.t. A′T = τ,
+// T_min ≤ T ≤ T_max, by a dual active-set method, so a rope is never asked to push or to exceed its
+// drive unit. Method, pre-check, iteration bound and fallbacks: docs/design.md §4.1.
 #pragma once
 
+#include "rlc/cable/detail/row_lq.hpp"
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/cable/torque_polygon.hpp"
 
@@ -90,99 +26,6 @@ constexpr int bounded_working_sets(int ropes) noexcept {
   return static_cast<int>(total);
 }
 
-/// LQ factor of the columns of A′ selected by `mask` (row-pivoted Gram–Schmidt
-/// as RowLq): P·A′_F = L·Qᵀ. whiten(v) = L⁻¹Pv.
-template <typename Scalar, int Ropes>
-struct MaskedLq {
-  bool swapped{false};
-  bool full_rank{false};
-  Scalar l11{0}, l21{0}, l22{0};
-  Eigen::Matrix<Scalar, Ropes, 1> q1{Eigen::Matrix<Scalar, Ropes, 1>::Zero()};
-  Eigen::Matrix<Scalar, Ropes, 1> q2{Eigen::Matrix<Scalar, Ropes, 1>::Zero()};
-
-  MaskedLq() = default;
-  MaskedLq(const Eigen::Matrix<Scalar, 2, Ropes>& a, const bool* free, Scalar rank_tol) noexcept {
-    Eigen::Matrix<Scalar, Ropes, 1> r1, r2;
-    for (int i = 0; i < Ropes; ++i) {
-      r1[i] = free[i] ? a(0, i) : Scalar(0);
-      r2[i] = free[i] ? a(1, i) : Scalar(0);
-    }
-    if (r2.squaredNorm() > r1.squaredNorm()) {
-      swapped = true;
-      r1.swap(r2);
-    }
-    l11 = r1.norm();
-    if (!(l11 > Scalar(0))) return;
-    q1 = r1 / l11;
-    l21 = q1.dot(r2);
-    Eigen::Matrix<Scalar, Ropes, 1> v = r2 - l21 * q1;
-    const Scalar again = q1.dot(v);  // re-orthogonalise once (twice is enough)
-    v -= again * q1;
-    l21 += again;
-    l22 = v.norm();
-    full_rank = l22 > rank_tol * l11;
-    if (full_rank) q2 = v / l22;
-  }
-
-  /// Row i of Q (= L⁻¹P a_i for a selected column, but orthonormal to round-off).
-  Eigen::Matrix<Scalar, 2, 1> q_row(int i) const noexcept { return {q1[i], q2[i]}; }
-
-  Eigen::Matrix<Scalar, 2, 1> whiten(Scalar v0, Scalar v1) const noexcept {
-    const Scalar a = swapped ? v1 : v0, b = swapped ? v0 : v1;
-    const Scalar w1 = a / l11;
-    return {w1, (b - l21 * w1) / l22};
-  }
-};
-
-/// MaskedLq without its square roots, for the bounded solver's steps: the same
-/// row-pivoted Gram–Schmidt of the selected columns, unnormalised:
-/// P·A′_F = [1 0; μ 1]·[u1ᵀ; u2ᵀ] with u1 ⟂ u2, n_k = ‖u_k‖², d_k = 1/n_k. In
-/// MaskedLq's terms n1 = l11², n2 = l22², μ = l21/l11 and q_k = u_k/√n_k, so
-/// whiten(v) = D^{-1/2}·lower(v) and q_row(i) = D^{-1/2}·row(i) (D = diag(n1, n2)):
-/// every product of two of them is one with D⁻¹ in between, no square root.
-template <typename Scalar, int Ropes>
-struct MaskedGs {
-  bool swapped{false};
-  bool full_rank{false};
-  Scalar mu{0}, n1{0}, n2{0}, d1{0}, d2{0};
-  Eigen::Matrix<Scalar, Ropes, 1> u1, u2;
-
-  MaskedGs(const Eigen::Matrix<Scalar, 2, Ropes>& a, const bool* free, Scalar rank_tol) noexcept {
-    for (int i = 0; i < Ropes; ++i) {
-      u1[i] = free[i] ? a(0, i) : Scalar(0);
-      u2[i] = free[i] ? a(1, i) : Scalar(0);
-    }
-    Scalar s1 = u1.squaredNorm(), s2 = u2.squaredNorm();
-    if (s2 > s1) {
-      swapped = true;
-      u1.swap(u2);
-      std::swap(s1, s2);
-    }
-    n1 = s1;
-    if (!(n1 > Scalar(0))) return;
-    d1 = Scalar(1) / n1;
-    mu = u1.dot(u2) * d1;
-    u2 -= mu * u1;
-    const Scalar again = u1.dot(u2) * d1;  // re-orthogonalise once (twice is enough)
-    u2 -= again * u1;
-    mu += again;
-    n2 = u2.squaredNorm();
-    full_rank = n2 > rank_tol * rank_tol * n1;  // l22 > rank_tol·l11
-    if (full_rank) d2 = Scalar(1) / n2;
-  }
-
-  /// [1 0; −μ 1]·P·v.
-  Eigen::Matrix<Scalar, 2, 1> lower(Scalar v0, Scalar v1) const noexcept {
-    const Scalar a = swapped ? v1 : v0, b = swapped ? v0 : v1;
-    return {a, b - mu * a};
-  }
-  /// D⁻¹·z.
-  Eigen::Matrix<Scalar, 2, 1> weigh(const Eigen::Matrix<Scalar, 2, 1>& z) const noexcept {
-    return {z[0] * d1, z[1] * d2};
-  }
-  Eigen::Matrix<Scalar, 2, 1> row(int i) const noexcept { return {u1[i], u2[i]}; }
-};
-
 }  // namespace detail
 
 template <typename Scalar, int Ropes = 6>
@@ -194,7 +37,7 @@ class BoundedTensionSolver {
   using Limits = TensionLimits<Scalar, Ropes>;
   using Result = TensionResult<Scalar, Ropes>;
 
-  /// Iteration bound of the active-set method (header comment): 2·W(R).
+  /// Iteration bound of the active-set method (docs/design.md §4.1): 2·W(R).
   static constexpr int kIterationBound = 2 * detail::bounded_working_sets(Ropes);
 
   struct Options {
@@ -229,8 +72,8 @@ class BoundedTensionSolver {
   /// rank(A′) < 2, the same fallback on the segment (exact() tells whether τ
   /// was reached). kInvalidInput: NaN/Inf → every tension at T_min. The
   /// returned tensions always satisfy T_min ≤ T ≤ T_max; `iterations` counts
-  /// active-set steps (≤ kIterationBound; 0 when the pre-check of the header
-  /// finds τ clearly outside the torque polygon).
+  /// active-set steps (≤ kIterationBound; 0 when the pre-check, docs/design.md
+  /// §4.1, finds τ clearly outside the torque polygon).
   [[nodiscard]] Result solve(const Matrix& a, const Vector2& tau_nm) const noexcept {
     if (!a.allFinite() || !tau_nm.allFinite()) return detail::invalid_input_result(limits_);
     Result res;
@@ -241,7 +84,7 @@ class BoundedTensionSolver {
 
     bool is_free[Ropes];
     for (int i = 0; i < Ropes; ++i) is_free[i] = !pinned_[i];
-    detail::MaskedGs<Scalar, Ropes> gs(a, is_free, options_.rank_tolerance);
+    detail::SqrtFreeLq<Scalar, Ropes> gs(a, is_free, options_.rank_tolerance);
     VectorR delta = VectorR::Zero();
     if (!gs.full_rank) {
       degenerate(a, r, is_free, delta);
@@ -285,7 +128,7 @@ class BoundedTensionSolver {
           converged = true;
           break;
         }
-        // Pre-check (header), once: only when the unconstrained solution leaves the bounds.
+        // Pre-check (docs/design.md §4.1), once: only when the S = ∅ solution leaves the bounds.
         if (it == 0 && clearly_outside(a, tau_nm - a * mid_, tol)) {
           min_residual(a, tau_nm, tau_nm - a * mid_, tol, TensionStatus::kInfeasible, 0, res);
           return res;
@@ -312,7 +155,7 @@ class BoundedTensionSolver {
       }
       // Full step: p reaches its bound, unless it depends on S (then κ = 0).
       is_free[p] = false;
-      const detail::MaskedGs<Scalar, Ropes> gs_without(a, is_free, options_.rank_tolerance);
+      const detail::SqrtFreeLq<Scalar, Ropes> gs_without(a, is_free, options_.rank_tolerance);
       is_free[p] = true;
       Scalar t2 = std::numeric_limits<Scalar>::infinity();
       if (gs_without.full_rank) {
@@ -340,7 +183,7 @@ class BoundedTensionSolver {
         side[drop] = 0;
         is_free[drop] = true;
         rho += a.col(drop) * delta[drop];
-        gs = detail::MaskedGs<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
+        gs = detail::SqrtFreeLq<Scalar, Ropes>(a, is_free, options_.rank_tolerance);
       }
     }
     Result gi;
@@ -369,7 +212,7 @@ class BoundedTensionSolver {
   }
 
  private:
-  /// The pre-check of the header: some edge normal n = a_k⊥ with
+  /// The pre-check (docs/design.md §4.1): some edge normal n = a_k⊥ with
   /// |nᵀr_mid| − Σ_i h_i|a_iᵀn| > 4·tol·‖a_k‖₁ (τ farther than 3·tol from the polygon).
   bool clearly_outside(const Matrix& a, const Vector2& r_mid, Scalar tol) const noexcept {
     Scalar support[Ropes] = {};  // Σ_i h_i |a_i × a_k| = h_P(a_k⊥) − (a_k⊥)ᵀA′T_m
@@ -406,19 +249,12 @@ class BoundedTensionSolver {
   void degenerate(const Matrix& a, const Vector2& r, const bool* is_free,
                   VectorR& delta) const noexcept {
     delta.setZero();
-    Eigen::Matrix<Scalar, Ropes, 1> r1, r2;
-    for (int i = 0; i < Ropes; ++i) {
-      r1[i] = is_free[i] ? a(0, i) : Scalar(0);
-      r2[i] = is_free[i] ? a(1, i) : Scalar(0);
-    }
-    const bool swapped = r2.squaredNorm() > r1.squaredNorm();
-    if (swapped) r1.swap(r2);
-    const Scalar l11 = r1.norm();
-    if (!(l11 > Scalar(0))) return;  // nothing acts: T = T_ref
-    const VectorR q = r1 / l11;
-    const Scalar l21 = q.dot(r2);
+    const detail::RowLq<Scalar, Ropes> lq(a, is_free, options_.rank_tolerance,
+                                          detail::LqRows::kFirst);
+    if (lq.rank == 0) return;  // nothing acts: T = T_ref
+    const VectorR& q = lq.q1;
     // A′δ ≈ w (qᵀδ), w = P(l11, l21).
-    const Vector2 w = swapped ? Vector2(l21, l11) : Vector2(l11, l21);
+    const Vector2 w = lq.swapped ? Vector2(lq.l21, lq.l11) : Vector2(lq.l11, lq.l21);
     Scalar c = w.dot(r) / w.squaredNorm();
     Scalar c_lo = 0, c_hi = 0;
     Scalar s[Ropes], ref[Ropes], lo[Ropes], hi[Ropes], x[Ropes];

@@ -1,24 +1,9 @@
-// Pott's improved closed-form tension distribution (A. Pott, "An improved
-// force distribution algorithm for over-constrained cable-driven parallel
-// robots", Computational Kinematics 2014), with the reference T_ref of
-// TensionLimits in place of the paper's midpoint:
-//
-//   1. T = T_ref + A′_F⁺ (τ − A′T_fixed − A′_F T_ref,F) over the free ropes F
-//      (eq. 22 about T_ref);
-//   2. if every free T_i lies in its bounds: done (A′T = τ exactly);
-//   3. else fix the rope with the largest bound violation (N; ties: the smaller
-//      index) at the bound it violates and repeat with one rope fewer;
-//   4. refuse (kRefused) when fewer than two free ropes remain or the free
-//      columns lose rank.
-// Non-iterative in the sense that matters: at most R − 1 pseudo-inverse
-// solves, never a release: ≤ R − 2 ropes fixed when it answers, R − 1 when it
-// refuses (reported as `iterations`). It never releases a rope, so it can refuse where
-// BoundedTensionSolver succeeds, and its exact answers are generally not the
-// QP optimum min ‖T − T_ref‖ (they are when no rope reaches a bound).
-// noexcept and allocation-free.
+// Pott's improved closed-form tension distribution (Computational Kinematics 2014) about T_ref:
+// fix the worst-violating rope at its bound and re-solve, never releasing one, so it may refuse
+// where BoundedTensionSolver succeeds (docs/design.md §4.3).
 #pragma once
 
-#include "rlc/cable/bounded_tension_solver.hpp"
+#include "rlc/cable/detail/row_lq.hpp"
 #include "rlc/cable/tension_result.hpp"
 
 #include <Eigen/Core>
@@ -76,8 +61,8 @@ class ClosedFormTensionSolver {
     int fixed = 0;
     bool first = true;
     while (true) {
-      const detail::MaskedLq<Scalar, Ropes> lq(a, is_free, rank_tolerance_);
-      if (free_count < 2 || !lq.full_rank) {
+      const detail::RowLq<Scalar, Ropes> lq(a, is_free, rank_tolerance_);
+      if (free_count < 2 || !lq.full_rank()) {
         const TensionStatus s = first ? TensionStatus::kDegenerate : TensionStatus::kRefused;
         finish(a, tau_nm, t, s, fixed, res);
         res.torque_exact = s == TensionStatus::kDegenerate && res.residual_nm <= tol;

@@ -3,8 +3,8 @@
 // the paper's baseline and for comparison with BoundedTensionSolver.
 #pragma once
 
+#include "rlc/cable/detail/row_lq.hpp"
 #include "rlc/cable/tension_result.hpp"
-#include "rlc/cable/torque_polygon.hpp"
 
 #include <Eigen/Core>
 
@@ -41,16 +41,15 @@ class PseudoInverseTensionSolver {
       return res;
     }
     const detail::RowLq<Scalar, Ropes> lq(a, rank_tolerance_);
-    const Scalar t1 = lq.swapped ? tau_nm[1] : tau_nm[0];
-    const Scalar t2 = lq.swapped ? tau_nm[0] : tau_nm[1];
     if (lq.rank == 2) {
       // A(perm) = L Qᵀ  ⇒  A⁺τ = Q L⁻¹ τ(perm).
-      const Scalar y1 = t1 / lq.l11;
-      const Scalar y2 = (t2 - lq.l21 * y1) / lq.l22;
-      res.tensions_n = lq.q1 * y1 + lq.q2 * y2;
+      const Vector2 y = lq.whiten(tau_nm[0], tau_nm[1]);
+      res.tensions_n = lq.q1 * y[0] + lq.q2 * y[1];
       res.status = TensionStatus::kOk;
     } else if (lq.rank == 1) {
       // Rank-1 truncation w q1ᵀ, w = (l11, l21): pseudo-inverse q1 wᵀ/‖w‖².
+      const Scalar t1 = lq.swapped ? tau_nm[1] : tau_nm[0];
+      const Scalar t2 = lq.swapped ? tau_nm[0] : tau_nm[1];
       const Scalar w2 = lq.l11 * lq.l11 + lq.l21 * lq.l21;
       res.tensions_n = lq.q1 * ((lq.l11 * t1 + lq.l21 * t2) / w2);
       res.status = TensionStatus::kDegenerate;

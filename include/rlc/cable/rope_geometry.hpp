@@ -70,11 +70,8 @@ struct RopeGeometry {
   /// the shank anchors sit 0.45 L_s above their attachment so the shank ropes
   /// stay near perpendicular to the shank as the knee flexes in swing. Distal
   /// attachments give long moment arms; chosen by scanning attachment and
-  /// anchor heights for the largest torque margin over the paper's gait. For
-  /// the default patient (1.75 m: L_t = 0.429, L_s = 0.431, hip 0.93 m), over
-  /// the gait (hip −20…+13°, knee 0…51°) cond(A′) ≤ 6.5 and every torque with
-  /// |τ_hip| ≤ 60 N·m, |τ_knee| ≤ 25 N·m is reachable with tensions in
-  /// [10, 400] N, with more than 30 N·m to spare (tests/cable check this).
+  /// anchor heights for the largest torque margin over the paper's gait
+  /// (what the default patient gets: BENCHMARKS.md; tests/cable check it).
   /// Throws ConfigError for bad lengths or when an anchor would fall outside
   /// the frame (below the floor or above the top).
   static RopeGeometry default_for(Scalar thigh_length_m, Scalar shank_length_m, Scalar hip_height_m,

@@ -22,8 +22,8 @@ enum class TensionStatus : std::uint8_t {
   kDegenerate,      ///< rank(A′) < 2: bounded minimum-residual T (min ‖T − T_ref‖ among
                     ///< those); TensionResult::exact() says whether τ was reached
   kInvalidInput,    ///< NaN/Inf in A′ or τ: every tension at T_min (safe output)
-  kIterationLimit,  ///< defensive only: the iteration bound of the solver's header was
-                    ///< exceeded (round-off); best bounded iterate. No test reaches it.
+  kIterationLimit,  ///< defensive only: the solver's iteration bound (docs/design.md §4.1)
+                    ///< was exceeded (round-off); best bounded iterate
   kRefused          ///< a closed-form method gave up (τ may still be feasible): in-bound
                     ///< tensions, residual reported
 };

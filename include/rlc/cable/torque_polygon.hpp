@@ -1,12 +1,6 @@
-// Geometry of the set of joint torques that bounded tensions can produce.
-//
-// With T = T_m + δ, |δ_i| ≤ h_i = (T_max,i − T_min,i)/2, the achievable torques
-// form the zonotope  P = A′T_m + Σ_i [−h_i, h_i] a_i  (a_i = column i of A′), a
-// convex polygon with edges parallel to the a_i. Its support function is
-// h_P(n) = nᵀA′T_m + Σ_i h_i |a_iᵀn|, so feasibility is an exact test on the
-// edge normals, and the torque closest to an infeasible τ lies on an edge.
-// Used by the bounded solver's fallback and by the feasibility check.
-// Everything here is noexcept and allocation-free.
+// The joint torques that bounded tensions can produce: the zonotope
+// P = A′T_m + Σ_i [−h_i, h_i] a_i (N·m), a polygon with edges parallel to the columns a_i of A′
+// (docs/design.md §4.2). Used by the bounded solver's fallback and the feasibility check.
 #pragma once
 
 #include "rlc/cable/tension_result.hpp"
@@ -26,41 +20,6 @@ template <typename Scalar>
 Scalar cross2(const Eigen::Matrix<Scalar, 2, 1>& a, const Eigen::Matrix<Scalar, 2, 1>& b) noexcept {
   return a.x() * b.y() - a.y() * b.x();
 }
-
-/// Row-pivoted Gram–Schmidt (LQ) of a 2×R matrix: A(perm,:) = L Qᵀ with L
-/// lower triangular and orthonormal Q (R×2). Accurate to eps·cond(A).
-template <typename Scalar, int Ropes>
-struct RowLq {
-  int rank{0};
-  bool swapped{false};  ///< rows exchanged (row 1 of A has the larger norm)
-  Scalar l11{0}, l21{0}, l22{0};
-  Eigen::Matrix<Scalar, Ropes, 1> q1, q2;
-
-  RowLq(const Eigen::Matrix<Scalar, 2, Ropes>& a, Scalar rank_tolerance) noexcept {
-    Eigen::Matrix<Scalar, Ropes, 1> r1 = a.row(0).transpose(), r2 = a.row(1).transpose();
-    if (r2.squaredNorm() > r1.squaredNorm()) {
-      swapped = true;
-      r1.swap(r2);
-    }
-    l11 = r1.norm();
-    q1.setZero();
-    q2.setZero();
-    if (!(l11 > Scalar(0))) return;  // A′ = 0
-    q1 = r1 / l11;
-    l21 = q1.dot(r2);
-    Eigen::Matrix<Scalar, Ropes, 1> v = r2 - l21 * q1;
-    const Scalar again = q1.dot(v);  // re-orthogonalise once (twice is enough)
-    v -= again * q1;
-    l21 += again;
-    l22 = v.norm();
-    if (!(l22 > rank_tolerance * l11)) {
-      rank = 1;
-      return;
-    }
-    rank = 2;
-    q2 = v / l22;
-  }
-};
 
 /// Exact minimiser of Σ (x_i − ref_i)² subject to Σ s_i x_i = target and
 /// lo_i ≤ x_i ≤ hi_i (i < n), with lo_i ≤ ref_i ≤ hi_i: x_i = clamp(ref_i + μ s_i),

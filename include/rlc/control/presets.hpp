@@ -42,15 +42,14 @@ RlcGains<Scalar, Dof> paper_table2() {
 /// reproduction and the patient sweep. Paper feedback gains (so the matched PD
 /// baseline is the paper's); a finer basis (N = 100: a node every 30 ms of a
 /// 3 s gait, so the stance-step edges are resolved) and faster learning
-/// (Θ = 40), which brings the default patient below 0.01° RMS within 10
-/// cycles; coefficient bounds 50 / 30 N·m (above the ~30 / 13 N·m the heaviest
-/// patient of Table 1 needs, below the torque limits 60 / 40 N·m); boundary
-/// layer ε = 0.05 rad/s instead of sgn (no chattering into the ropes); a
-/// slowly adapting, bounded L̂; tighter fault limits. For long sessions with
-/// real sensors: a Q-filter β = 0.05 per cycle on k̂ and a dead zone
-/// δ = 0.1 rad/s on ‖e_s‖ in eq. (12) — about 1.3× the RMS of ‖e_s‖ that
-/// σ_θ = 0.1° encoder noise (velocity filtered at 5 Hz, σ_θ̇ ≈ 0.054 rad/s per
-/// joint) produces — so neither k̂ nor L̂ integrates noise (soak test, tests/safety).
+/// (Θ = 40); coefficient bounds 50 / 30 N·m (above what the heaviest patient
+/// of Table 1 needs, below the torque limits 60 / 40 N·m); boundary layer
+/// ε = 0.05 rad/s instead of sgn (no chattering into the ropes); a slowly
+/// adapting, bounded L̂; tighter fault limits. For long sessions with real
+/// sensors: a Q-filter β = 0.05 per cycle on k̂ and a dead zone δ = 0.1 rad/s
+/// on ‖e_s‖ in eq. (12), just above what encoder noise alone produces, so
+/// neither k̂ nor L̂ integrates noise (soak test, tests/safety). The figures
+/// behind these choices: BENCHMARKS.md.
 template <typename Scalar>
 RlcGains<Scalar, 2> tuned_default() {
   using G = RlcGains<Scalar, 2>;
@@ -66,8 +65,7 @@ RlcGains<Scalar, 2> tuned_default() {
   g.boundary_layer_rad_s = Scalar(0.05);
   g.tau_max_nm << Scalar(60), Scalar(40);
   g.max_tracking_error_rad = Scalar(0.5);
-  // Measured on the default scenario (ARCHITECTURE.md, the link's pace): 10 ms
-  // converges, 12 ms already leaves the knee's range of motion.
+  // The longest period the default scenario still converges at (ARCHITECTURE.md).
   g.max_dt_s = Scalar(0.01);
   return g;
 }
