@@ -30,7 +30,7 @@ rlc_add_test(test_examples SOURCES test_examples.cpp LABELS examples
 target_compile_definitions(test_examples PRIVATE RLC_EXAMPLE_RUNS="${out}")
 file(MAKE_DIRECTORY ${out})
 
-# Scenario files (issue 10): re-run from the scenario recorded in summary.json,
+# Scenario files: re-run from the scenario recorded in summary.json,
 # default.toml = the built-in default. Runs the examples itself.
 rlc_add_test(test_scenario_rerun SOURCES test_scenario_rerun.cpp LABELS examples
              LIBS nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED example_runs)

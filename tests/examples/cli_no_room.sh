@@ -1,5 +1,5 @@
 #!/bin/sh
-# An output folder too small for the run (issue 18): refused before simulating,
+# An output folder too small for the run: refused before simulating,
 # exit 2, one line naming what the outputs need, what is available and the fix,
 # no file left; the fix it names (--trace-every N) then fits, and N - 1 does not.
 # Uses a 1 MiB tmpfs when mounting is permitted (CI runs as root); otherwise the

@@ -126,7 +126,7 @@ if(TARGET ${pr})
   add_test(NAME cli.${pr}.full_disk COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_full_disk.sh
                                             $<TARGET_FILE:${pr}> ${cli_dir})
   set_tests_properties(cli.${pr}.full_disk PROPERTIES LABELS cli TIMEOUT 60)
-  # Long runs (issue 18): a folder too small is refused before simulating;
+  # Long runs: a folder too small is refused before simulating;
   # --trace-every N and --no-trace thin the trace and summary.json says so.
   add_test(NAME cli.${pr}.no_room COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_no_room.sh
                                           $<TARGET_FILE:${pr}> ${cli_dir})

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The trace of a long run (issue 18), on the built-in scenario (gait period
+# The trace of a long run, on the built-in scenario (gait period
 # 2 pi / 2.094 rad/s, dt 1 ms, speed factor 1):
 #   every  --trace-every 10 writes row 1, 11, 21, ... of the full trace: 1/10 of
 #          the periods, counted from the gait period and dt (not from the run);

@@ -1,6 +1,6 @@
 // Scenario files end to end: a run is repeated from the scenario its
 // summary.json recorded, and the shipped default.toml gives exactly the
-// built-in default's results (issue 10). The reference runs are the ctest
+// built-in default's results. The reference runs are the ctest
 // fixtures of CMakeLists.txt (examples.paper_reproduction.default / .paper,
 // examples.patient_sweep); this test runs the examples again itself.
 #include <gtest/gtest.h>

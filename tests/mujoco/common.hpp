@@ -17,7 +17,7 @@
 namespace rlc::test {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-/// Relative tolerance of the MuJoCo comparisons (issue 9).
+/// Relative tolerance of the MuJoCo comparisons.
 constexpr double kRelTol = 1e-9;
 
 struct Posture {

@@ -1,5 +1,5 @@
 // rlc_virtual_robot: the leg plant of the stand-in PLC behind a real S7 server,
-// reached over TCP exactly like the robot's PLC (issue 15, "virtual robot").
+// reached over TCP exactly like the robot's PLC ("virtual robot").
 //
 //   rlc_virtual_robot --port P [--host 127.0.0.1] [--command-db 100] [--feedback-db 101]
 //                     [--max-periods N] [--realtime] [--idle-timeout-s S]

@@ -9,6 +9,5 @@
 #include "rlc/loop/leg_channel.hpp"
 #include "rlc/loop/loop_clock.hpp"
 #include "rlc/loop/loop_report.hpp"
-#include "rlc/loop/loop_statistics.hpp"
 #include "rlc/loop/soft_start.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
