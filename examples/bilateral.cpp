@@ -39,7 +39,7 @@ constexpr std::array<LegSide, 2> kSides{LegSide::kLeft, LegSide::kRight};
 using Plc = BilateralSimulatedPlc<double, ScenarioDisturbance>;
 
 /// Per gait cycle (of the one clock) and leg: RMS of measured θ − θ_d (rad).
-using LegCycles = std::array<std::vector<Eigen::Vector2d>, 2>;
+using LegCycles = std::array<std::vector<JointVector<double>>, kMaxLegs>;
 
 /// One run of `Controller` on both legs: the cycle RMS of each leg, and every
 /// period's θ − θ_d of both legs to `trace` (rows of [left hip, left knee,
@@ -70,7 +70,8 @@ LegCycles run(const Scenario& sc, Make&& make, std::vector<std::array<double, 4>
       cfg);
 
   LegCycles rms;
-  std::array<Eigen::Vector2d, 2> sq{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  std::array<JointVector<double>, kMaxLegs> sq{JointVector<double>::Zero(),
+                                               JointVector<double>::Zero()};
   int n = 0;
   while (loop.clock().cycle() < sc.simulation.cycles) {
     const std::int64_t cycle = loop.clock().cycle();
@@ -84,7 +85,7 @@ LegCycles run(const Scenario& sc, Make&& make, std::vector<std::array<double, 4>
     std::array<double, 4> row{};
     for (int i = 0; i < 2; ++i) {
       const auto& r = b.leg[std::size_t(i)];
-      const Eigen::Vector2d e = r.position_rad - r.desired_position_rad;
+      const JointVector<double> e = r.position_rad - r.desired_position_rad;
       sq[std::size_t(i)] += e.cwiseAbs2();
       row[std::size_t(2 * i)] = e[0];
       row[std::size_t(2 * i + 1)] = e[1];

@@ -62,7 +62,7 @@ int run(int argc, char** argv) {
   MujocoLegPlant<> plant(params, ropes);
   double peak_tension_n = 0;
   const auto mj = simulate_on_mujoco(plant, on_mujoco, gait, disturbance, solver, settings,
-                                     [&](const MujocoSimulationSample<6>& s) {
+                                     [&](const MujocoSimulationSample<kRopesPerLeg>& s) {
                                        peak_tension_n =
                                            std::max(peak_tension_n, s.tensions_n.maxCoeff());
                                      });

@@ -80,7 +80,7 @@ int run(int argc, char** argv) {
       if (examples::report_run_problems("patient_sweep", who, rlc_run, rlc_watch)) return 1;
       const auto p = pd_run.cycles.back().pos_rms_rad;
       const auto r = rlc_run.cycles.back().pos_rms_rad;
-      const Eigen::Vector2d ratio = r.cwiseQuotient(p);
+      const JointVector<double> ratio = r.cwiseQuotient(p);
       patients.push_back({{"height_m", height_m},
                           {"mass_kg", mass_kg},
                           {"pd_pos_rms_rad", examples::to_json_array(p)},

@@ -56,7 +56,7 @@ extern "C" void on_signal(int) {
 struct CycleRow {
   std::int64_t cycle;
   SessionState state;
-  std::array<double, 2> rms_rad;
+  std::array<double, kJointsPerLeg> rms_rad;
 };
 
 struct Options {
@@ -85,13 +85,13 @@ class Operator {
       std::fprintf(stderr, "plc_loop: resetting the latched PLC fault (--reset-plc-fault): %s\n",
                    st.fault().message().c_str());
       handled_before_reset_ = st.commands_handled;
-      reset_sent_ = s.post({K::kResetFault, 0, 4}) == CommandStatus::kAccepted;
+      reset_sent_ = s.post({K::kResetFault, 0, 4}) == CommandStatus::kOk;
     }
     const bool reset_applied = reset_sent_ && st.commands_handled > handled_before_reset_;
     // Start once the first period has read the PLC (a latched PLC fault shows first).
     if (!started_ && st.state == SessionState::kIdle && st.period > 0 &&
         (!reset_sent_ || st.commands_handled > 0) && !g_interrupted.load()) {
-      started_ = s.post({K::kStart, 0, 1}) == CommandStatus::kAccepted;
+      started_ = s.post({K::kStart, 0, 1}) == CommandStatus::kOk;
       if (started_ && speed_) (void)s.post({K::kSetSpeed, *speed_, 3});
     }
     (void)s.save_profile_if_ready();  // after every completed training cycle
@@ -103,7 +103,7 @@ class Operator {
     const bool want_stop = trained_ >= cycles_ || g_interrupted.load();
     if (want_stop && !stop_sent_ &&
         (st.state == SessionState::kTraining || st.state == SessionState::kSoftStart))
-      stop_sent_ = s.post({K::kSoftStop, 0, 2}) == CommandStatus::kAccepted;
+      stop_sent_ = s.post({K::kSoftStop, 0, 2}) == CommandStatus::kOk;
     // Over: done (idle written); a fault that is not to be reset (idle and the
     // fault bits written); or stopped before anything moved, at rest in idle.
     const bool at_rest = st.state == SessionState::kIdle && st.idle_written &&

@@ -66,7 +66,7 @@ int run(int argc, char** argv) {
   patient_options.apply(sc);
   if (*t_min_opt) sc.ropes.tension.min_n.setConstant(t_min_flag);
   if (*t_max_opt) sc.ropes.tension.max_n.setConstant(t_max_flag);
-  if (*t_ref_opt) sc.ropes.tension.reference_n = Eigen::Matrix<double, 6, 1>::Constant(t_ref_flag);
+  if (*t_ref_opt) sc.ropes.tension.reference_n = RopeVector<double>::Constant(t_ref_flag);
   if (scenario_options.validate_only()) return examples::print_resolved(sc);
   examples::prepare_output_dir(sc.simulation.output_dir);
   sc.validate();
@@ -99,8 +99,8 @@ int run(int argc, char** argv) {
     return closed ? closed_form.solve(a, tau) : bounded.solve(a, tau);
   };
 
-  Eigen::Matrix<double, 6, 1> t_lo = Eigen::Matrix<double, 6, 1>::Constant(1e300);
-  Eigen::Matrix<double, 6, 1> t_hi = -t_lo;
+  RopeVector<double> t_lo = RopeVector<double>::Constant(1e300);
+  RopeVector<double> t_hi = -t_lo;
   double residual_max = 0, pinv_min = 1e300, pinv_max = -1e300;
   double other_max = -1e300, other_residual_max = 0;  // the other bounded solver
   int samples = 0, other_not_exact = 0, not_exact = 0;

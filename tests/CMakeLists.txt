@@ -30,7 +30,7 @@ function(rlc_add_test name)
 endfunction()
 
 # One folder per component, each with its own CMakeLists.txt.
-foreach(component structure trajectory basis learning control model sim cable transport virtual_plc loop safety session scenario bilateral mujoco examples fit_tool virtual_robot probe)
+foreach(component structure core trajectory basis learning control model sim cable transport virtual_plc loop safety session scenario bilateral mujoco examples fit_tool virtual_robot probe)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

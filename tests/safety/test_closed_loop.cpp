@@ -113,7 +113,7 @@ TEST(Soak, ThousandCyclesWithNoiseStayBoundedAndEveryCycleTracksWithinTwiceTheTw
     fb.desired_position_rad = traj.at_phase(phase).position;
     fb.sequence_echo = sup.last_sequence();
     sup.next_sequence();
-    if (sup.check_feedback(fb) != rlc::SafetyVerdict::kProceed) {
+    if (sup.check_feedback(fb) != rlc::SafetyVerdict::kOk) {
       if (faults++ < 3) ADD_FAILURE() << "false alarm: " << sup.fault().message();
       sup.reset();
     }
@@ -331,7 +331,7 @@ SoftRun soft_run(bool hard_start) {
     fb.sequence_echo = sup.last_sequence();
     sup.next_sequence();
     if (!hard_start) {
-      EXPECT_EQ(sup.check_feedback(fb), rlc::SafetyVerdict::kProceed) << n;
+      EXPECT_EQ(sup.check_feedback(fb), rlc::SafetyVerdict::kOk) << n;
       EXPECT_FALSE(rlc::is_fault(s.status)) << n;
     }
     out.torque.push_back(s.torque_nm);

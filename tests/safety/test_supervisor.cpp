@@ -47,8 +47,8 @@ template <typename S>
 void run_good(Sup<S>& s, int n) {
   for (int k = 0; k < n; ++k) {
     const auto seq = s.next_sequence();
-    ASSERT_EQ(s.check_feedback(sample<S>(seq - 1)), rlc::SafetyVerdict::kProceed) << k;
-    ASSERT_EQ(s.on_write(rlc::TransportStatus::kOk), rlc::SafetyVerdict::kProceed);
+    ASSERT_EQ(s.check_feedback(sample<S>(seq - 1)), rlc::SafetyVerdict::kOk) << k;
+    ASSERT_EQ(s.on_write(rlc::TransportStatus::kOk), rlc::SafetyVerdict::kOk);
   }
 }
 
@@ -120,7 +120,7 @@ TYPED_TEST(SupervisorTyped, RangeOfMotionWithRuntimeMargin) {
         EXPECT_EQ(s.fault().reason, rlc::FaultReason::kPositionLimit);
         EXPECT_EQ(s.fault().index, j);
       } else {
-        EXPECT_EQ(v, rlc::SafetyVerdict::kProceed) << j << " " << cs[1];
+        EXPECT_EQ(v, rlc::SafetyVerdict::kOk) << j << " " << cs[1];
       }
     }
   }
@@ -270,7 +270,7 @@ TYPED_TEST(SupervisorTyped, EveryPerJointLimitUsesItsOwnJointsLimit) {
       const int loose = 1 - tight;
       {  // legal for the looser joint
         Sup<S> s(cs.config);
-        EXPECT_EQ(apply_between(s, kind, loose), rlc::SafetyVerdict::kProceed)
+        EXPECT_EQ(apply_between(s, kind, loose), rlc::SafetyVerdict::kOk)
             << "kind " << int(kind) << ", tight joint " << tight;
         EXPECT_FALSE(s.faulted()) << s.fault().message();
       }
@@ -305,7 +305,7 @@ TYPED_TEST(SupervisorTyped, EveryPerRopeTensionLimitUsesItsOwnRopesLimit) {
       T t = T::Constant(S(100));
       t[loose] = between;
       Sup<S> ok(c);
-      EXPECT_EQ(ok.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kProceed)
+      EXPECT_EQ(ok.check_tensions(t, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kOk)
           << "rope " << loose << " " << ok.fault().message();
       t = T::Constant(S(100));
       t[tight] = between;
@@ -342,7 +342,7 @@ TYPED_TEST(SupervisorTyped, ThirtyDegreeSpikeIsASensorJump) {
   auto f = sample<S>(s.next_sequence() - 1);
   f.position_rad[0] += deg<S>(3) + S(0.0039);
   f.desired_position_rad = f.position_rad;
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kProceed);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kOk);
 }
 
 TYPED_TEST(SupervisorTyped, TrackingErrorLimit) {
@@ -350,7 +350,7 @@ TYPED_TEST(SupervisorTyped, TrackingErrorLimit) {
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   auto f = sample<S>(0);
   f.desired_position_rad[0] = f.position_rad[0] - deg<S>(14.9);
-  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kProceed);
+  EXPECT_EQ(s.check_feedback(f), rlc::SafetyVerdict::kOk);
   s.next_sequence();
   f = sample<S>(1);
   f.desired_position_rad[1] = f.position_rad[1] + deg<S>(15.1);
@@ -394,7 +394,7 @@ TYPED_TEST(SupervisorTyped, ShortStaleGapRecoversWithoutFault) {
   s.next_sequence();
   EXPECT_EQ(s.check_feedback(sample<S>(e)), rlc::SafetyVerdict::kSafeOutput);
   s.next_sequence();
-  EXPECT_EQ(s.check_feedback(sample<S>(s.last_sequence() - 1)), rlc::SafetyVerdict::kProceed);
+  EXPECT_EQ(s.check_feedback(sample<S>(s.last_sequence() - 1)), rlc::SafetyVerdict::kOk);
   EXPECT_EQ(s.stale_periods(), 0);
   run_good(s, 10);
   EXPECT_FALSE(s.faulted());
@@ -473,7 +473,7 @@ TYPED_TEST(SupervisorTyped, CorruptBlockAndPlcFaultLatchAtOnce) {
   f.plc_status_word = rlc::plc_status::kReady | rlc::plc_status::kDrivesEnabled |
                       rlc::plc_status::kTorqueActive | rlc::plc_status::kSetpointClamped |
                       rlc::plc_status::kReferenced;
-  EXPECT_EQ(ok.check_feedback(f), rlc::SafetyVerdict::kProceed);
+  EXPECT_EQ(ok.check_feedback(f), rlc::SafetyVerdict::kOk);
 }
 
 TYPED_TEST(SupervisorTyped, LatchKeepsTheFirstFaultUntilReset) {
@@ -521,7 +521,7 @@ TYPED_TEST(SupervisorTyped, CommandChecks) {
   using V = typename Sup<S>::Vector;
   {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
-    EXPECT_EQ(s.check_torque(V(S(59.9), S(-39.9))), rlc::SafetyVerdict::kProceed);
+    EXPECT_EQ(s.check_torque(V(S(59.9), S(-39.9))), rlc::SafetyVerdict::kOk);
     EXPECT_EQ(s.check_torque(V(S(1), S(-40.1))), rlc::SafetyVerdict::kLatched);  // knee 40 N·m
     EXPECT_EQ(s.fault().reason, rlc::FaultReason::kTorqueLimit);
     EXPECT_EQ(s.fault().index, 1);
@@ -546,7 +546,7 @@ TYPED_TEST(SupervisorTyped, CommandChecks) {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     rlc::ControlOutput<S, 2> out;
     out.status = st;
-    EXPECT_EQ(s.check_command(out), rlc::SafetyVerdict::kProceed);
+    EXPECT_EQ(s.check_command(out), rlc::SafetyVerdict::kOk);
   }
 }
 
@@ -566,17 +566,17 @@ TYPED_TEST(SupervisorTyped, TensionChecks) {
   {
     Sup<S> s(rlc::presets::leg_supervisor<S>());
     EXPECT_EQ(s.check_tensions(T::Constant(S(10)), rlc::TensionStatus::kAtBound),
-              rlc::SafetyVerdict::kProceed);
+              rlc::SafetyVerdict::kOk);
     EXPECT_EQ(s.check_tensions(T::Constant(S(400)), rlc::TensionStatus::kAtBound),
-              rlc::SafetyVerdict::kProceed);
+              rlc::SafetyVerdict::kOk);
   }
   // Infeasible τ: 20 periods tolerated, the 21st latches; a feasible one resets.
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   for (int k = 0; k < 20; ++k)
-    EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kInfeasible), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kProceed);
+    EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kInfeasible), rlc::SafetyVerdict::kOk);
+  EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kOk), rlc::SafetyVerdict::kOk);
   for (int k = 0; k < 20; ++k)
-    EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kDegenerate), rlc::SafetyVerdict::kProceed);
+    EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kDegenerate), rlc::SafetyVerdict::kOk);
   EXPECT_EQ(s.check_tensions(mid, rlc::TensionStatus::kInfeasible), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kTensionInfeasible);
 }
@@ -591,11 +591,11 @@ TYPED_TEST(SupervisorTyped, CommandHeartbeat) {
     prev = seq;
   }
   // Two failed writes tolerated, the third in a row latches.
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kDisconnected), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kOk), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kProceed);
-  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kProceed);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kOk);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kDisconnected), rlc::SafetyVerdict::kOk);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kOk), rlc::SafetyVerdict::kOk);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kOk);
+  EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kOk);
   EXPECT_EQ(s.on_write(rlc::TransportStatus::kTimeout), rlc::SafetyVerdict::kLatched);
   EXPECT_EQ(s.fault().reason, rlc::FaultReason::kCommandHeartbeat);
 }
@@ -604,11 +604,11 @@ TYPED_TEST(SupervisorTyped, SequenceWrapsAndEchoFreshnessSurvivesTheWrap) {
   using S = TypeParam;
   Sup<S> s(rlc::presets::leg_supervisor<S>());
   s.on_sequence_sent(std::numeric_limits<std::int32_t>::max() - 3);
-  ASSERT_EQ(s.check_feedback(sample<S>(s.last_sequence() - 1)), rlc::SafetyVerdict::kProceed);
+  ASSERT_EQ(s.check_feedback(sample<S>(s.last_sequence() - 1)), rlc::SafetyVerdict::kOk);
   for (int k = 0; k < 10; ++k) {
     const auto seq = s.next_sequence();
     const auto echo = static_cast<std::int32_t>(static_cast<std::uint32_t>(seq) - 1u);
-    ASSERT_EQ(s.check_feedback(sample<S>(echo)), rlc::SafetyVerdict::kProceed) << k;
+    ASSERT_EQ(s.check_feedback(sample<S>(echo)), rlc::SafetyVerdict::kOk) << k;
   }
   EXPECT_LT(s.last_sequence(), 0);  // wrapped
 }

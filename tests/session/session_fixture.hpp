@@ -63,7 +63,7 @@ long periods_to(Session& s, SessionState state, long max_periods = 200000) {
 template <typename Session>
 [[nodiscard]] bool start_training(Session& s) {
   (void)s.step();
-  return s.handle(command(OperatorCommandKind::kStart)) == CommandStatus::kAccepted &&
+  return s.handle(command(OperatorCommandKind::kStart)) == CommandStatus::kOk &&
          periods_to(s, SessionState::kTraining) > 0;
 }
 

@@ -41,7 +41,7 @@ TEST(Session, StateMachineRunsEveryTransitionInOrder) {
       EXPECT_TRUE(all_ropes_at(r, t_min));
       EXPECT_FALSE(r.loop.controller_ran);
     }
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     EXPECT_EQ(s.state(), SessionState::kSoftStart);
     // The PLC has echoed (idle periods) and is ready: torque is asked for in
     // the next period, the PLC's feedback shows it executing torque in the one
@@ -59,7 +59,7 @@ TEST(Session, StateMachineRunsEveryTransitionInOrder) {
     const long to_training = periods_to(s, SessionState::kTraining);
     // ramp_s = 1 s at dt = 1 ms: 1000 periods of ramp, counting the first.
     EXPECT_EQ(to_training + 1, 1000);
-    EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);
     EXPECT_EQ(s.state(), SessionState::kSoftStop);
     const long to_done = periods_to(s, SessionState::kDone);
     EXPECT_EQ(to_done, 1000);
@@ -85,14 +85,14 @@ TEST(Session, CommandsInTheWrongStateAreRefusedWithAStatus) {
     EXPECT_EQ(s.handle(command(K::kSetSpeed, -0.1)), CommandStatus::kInvalidValue);
     EXPECT_EQ(s.handle(command(K::kSetSpeed, sc.loop.max_speed_factor * 1.001)),
               CommandStatus::kInvalidValue);
-    EXPECT_EQ(s.handle(command(K::kSetSpeed, sc.loop.max_speed_factor)), CommandStatus::kAccepted);
-    EXPECT_EQ(s.handle(command(K::kSetSpeed, 1.0)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kSetSpeed, sc.loop.max_speed_factor)), CommandStatus::kOk);
+    EXPECT_EQ(s.handle(command(K::kSetSpeed, 1.0)), CommandStatus::kOk);
     EXPECT_EQ(s.handle(command(K::kSetGuidance, 1.0000001)), CommandStatus::kInvalidValue);
     EXPECT_EQ(s.handle(command(K::kSetGuidance, -1e-9)), CommandStatus::kInvalidValue);
-    EXPECT_EQ(s.handle(command(K::kSetGuidance, 1.0)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kSetGuidance, 1.0)), CommandStatus::kOk);
     EXPECT_EQ(s.state(), SessionState::kIdle);
     // soft start, then training
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kWrongState);
     EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kWrongState);
     ASSERT_GT(periods_to(s, SessionState::kTraining), 0);
@@ -100,7 +100,7 @@ TEST(Session, CommandsInTheWrongStateAreRefusedWithAStatus) {
     EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kWrongState);
     EXPECT_EQ(s.state(), SessionState::kTraining);
     // done
-    ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);
     EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kWrongState);
     ASSERT_GT(periods_to(s, SessionState::kDone), 0);
     for (auto k : {K::kStart, K::kSoftStop, K::kSetSpeed, K::kSetGuidance, K::kFreezeLearning,
@@ -108,7 +108,7 @@ TEST(Session, CommandsInTheWrongStateAreRefusedWithAStatus) {
       EXPECT_EQ(s.handle(command(k, 0.5)), CommandStatus::kWrongState) << to_string(k);
     EXPECT_EQ(s.state(), SessionState::kDone);
     // The operator's answers reach the status snapshot with their id.
-    ASSERT_EQ(s.post(command(K::kStart, 0, 77)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.post(command(K::kStart, 0, 77)), CommandStatus::kOk);
     (void)s.step();
     const SessionStatus st = s.status();
     EXPECT_EQ(st.last_command_id, 77u);
@@ -123,18 +123,18 @@ TEST(Session, SoftStopAndStartReverseTheRampWithoutAStep) {
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
   test::with_rlc_session(sc, plc, quick_session(1.0), [&](auto& s) {
     (void)s.step();
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
-    ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);  // nothing moved yet
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
+    ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);  // nothing moved yet
     EXPECT_EQ(s.state(), SessionState::kIdle);
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     Eigen::Vector2d last = s.step().loop.desired_position_rad;
     double max_jump = 0;
     for (int k = 0; k < 1500; ++k) {
       if (k == 400) {
-        ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
+        ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);
       }
       if (k == 700) {
-        ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+        ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
       }
       const auto r = s.step();
       max_jump = std::max(max_jump, (r.loop.desired_position_rad - last).cwiseAbs().maxCoeff());
@@ -166,7 +166,7 @@ TEST(Session, SoftStartFromTwentyDegreesOffTheGaitReachesTrainingWithoutALimitFa
   const auto limits = sc.supervisor_config();
   test::with_rlc_session(sc, plc, SessionConfig{}, [&](auto& s) {
     (void)s.step();
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     double max_torque_ratio = 0, max_velocity_ratio = 0;
     long periods = 0;
     for (; periods < 200000 && s.state() != SessionState::kTraining; ++periods) {
@@ -224,14 +224,14 @@ TEST(Session, PlcEmergencyStopGivesTheSafeOutputInTheSamePeriod) {
         ASSERT_EQ(p.k_hat[std::size_t(j * 2 + i)], k_before(i, j));
     // While the chain is open a reset is accepted but the fault latches again
     // as soon as the PLC has taken the reset over (its echo, the next period).
-    EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kOk);
     EXPECT_EQ(s.step().state, SessionState::kIdle);
     EXPECT_EQ(s.loop().command().mode, PlcMode::kFaultReset);
     EXPECT_EQ(s.step().state, SessionState::kFault);
     plc.set_emergency_stop(false);
-    EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kOk);
     EXPECT_EQ(s.step().state, SessionState::kIdle);
-    EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     EXPECT_GT(periods_to(s, SessionState::kTraining), 0);
   });
 }
@@ -242,7 +242,7 @@ TEST(Session, OperatorEmergencyStopLatchesInThePeriodItIsHandled) {
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
   test::with_rlc_session(sc, plc, quick_session(0.5), [&](auto& s) {
     ASSERT_TRUE(start_training(s));
-    ASSERT_EQ(s.post(command(K::kEmergencyStop)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.post(command(K::kEmergencyStop)), CommandStatus::kOk);
     const auto r = s.step();
     EXPECT_EQ(r.state, SessionState::kFault);
     EXPECT_TRUE(r.loop.safe_output);
@@ -260,7 +260,7 @@ TEST(Session, FrozenPlcGetsOnlyThePreloadAndLatchesWithinTheWatchdogWindow) {
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
   plc.freeze_feedback(true);
   test::with_rlc_session(sc, plc, SessionConfig{}, [&](auto& s) {
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     const double t_min = sc.tension_limits().min_n[0];
     const int window = sc.supervisor_config().max_stale_periods;
     int latched_at = -1;
@@ -310,7 +310,7 @@ TrainingRms train(S& s, int cycles) {
     EXPECT_NE(r.state, SessionState::kFault) << s.supervisor().fault().message();
     if (r.state == SessionState::kFault) break;
   }
-  EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
+  EXPECT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);
   EXPECT_GT(periods_to(s, SessionState::kDone), 0);
   return out;
 }
@@ -407,7 +407,7 @@ TEST(Session, RealTimeThreadAllocatesNothingOverTenThousandPeriodsWithLogging) {
   cfg.log_path = dir.file("session.csv");
   cfg.log_capacity = std::size_t(1) << 15;
   test::with_rlc_session(sc, plc, cfg, [&](auto& s) {
-    ASSERT_EQ(s.post(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.post(command(K::kStart)), CommandStatus::kOk);
     std::size_t allocations = 0;
     {
       test::AllocationCounter counter;
@@ -508,14 +508,14 @@ TEST(Session, OperatorThreadDrivesAPacedSessionThroughTheMailbox) {
     std::atomic<bool> stop{false};
     typename std::remove_reference_t<decltype(s)>::RunResult result;
     std::thread rt([&] { result = s.run(runner, 20000, &stop); });
-    ASSERT_EQ(s.post(command(K::kStart, 0, 1)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.post(command(K::kStart, 0, 1)), CommandStatus::kOk);
     bool stopped = false;
     SessionState seen_max = SessionState::kIdle;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
     while (std::chrono::steady_clock::now() < give_up) {
       const SessionStatus st = s.status();
       if (st.state == SessionState::kTraining && !stopped)
-        stopped = s.post(command(K::kSoftStop, 0, 2)) == CommandStatus::kAccepted;
+        stopped = s.post(command(K::kSoftStop, 0, 2)) == CommandStatus::kOk;
       if (static_cast<int>(st.state) > static_cast<int>(seen_max)) seen_max = st.state;
       if (st.state == SessionState::kDone || st.state == SessionState::kFault) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -525,7 +525,7 @@ TEST(Session, OperatorThreadDrivesAPacedSessionThroughTheMailbox) {
     const SessionStatus st = s.status();
     EXPECT_EQ(st.state, SessionState::kDone) << st.fault().message();
     EXPECT_EQ(st.last_command_id, 2u);
-    EXPECT_EQ(st.last_command_status, CommandStatus::kAccepted);
+    EXPECT_EQ(st.last_command_status, CommandStatus::kOk);
     EXPECT_TRUE(stopped);
     EXPECT_GE(result.timing.periods, 600);  // two ramps of 0.3 s at 1 kHz
     EXPECT_EQ(st.period, std::uint64_t(result.timing.periods));

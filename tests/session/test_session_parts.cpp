@@ -183,7 +183,7 @@ TEST(SessionParts, DeadlineMissesPastTheBudgetLatchAFault) {
       return s.step(&p);
     };
     (void)period(0);
-    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     for (int k = 0; k < 100; ++k) ASSERT_FALSE(period(10'000).late);
     // Exactly on the threshold is not late; just above it is.
     EXPECT_FALSE(period(dt / 2).late);

@@ -103,10 +103,10 @@ TEST(SessionPlc, LatchedPlcFaultIsRefusedNamingItAndClearedOnlyByTheReset) {
       ASSERT_NE(s.loop().command().mode, PlcMode::kTorque);
       ASSERT_NE(s.loop().command().mode, PlcMode::kFaultReset);  // never by itself
     }
-    ASSERT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kAccepted);
+    ASSERT_EQ(s.handle(command(K::kResetFault)), CommandStatus::kOk);
     (void)s.step();
     EXPECT_EQ(s.loop().command().mode, PlcMode::kFaultReset);
-    EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+    EXPECT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
     EXPECT_GT(periods_to(s, SessionState::kTraining), 0) << s.supervisor().fault().message();
   });
 }
@@ -123,7 +123,7 @@ TEST(SessionPlc, NotReferencedMeansNoTorqueCommandIsEverWritten) {
       plc.set_drives_enabled(false);
     with_session(sc, plc, quick_session(), [&](auto& s) {
       (void)s.step();
-      ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kAccepted);
+      ASSERT_EQ(s.handle(command(K::kStart)), CommandStatus::kOk);
       for (int k = 0; k < 1000; ++k) {  // 1 s: the leg settles under the preload meanwhile
         const auto r = s.step();
         ASSERT_EQ(r.state, SessionState::kSoftStart) << s.supervisor().fault().message();
@@ -206,7 +206,7 @@ TEST(SessionPlc, TwoSessionsInARowTheSecondTrainsWithNoOperatorAction) {
     with_session(sc, plc, quick_session(), [&](auto& s) {
       ASSERT_TRUE(start_training(s)) << session << ": " << s.supervisor().fault().message();
       for (int k = 0; k < 500; ++k) ASSERT_EQ(s.step().state, SessionState::kTraining);
-      ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kAccepted);
+      ASSERT_EQ(s.handle(command(K::kSoftStop)), CommandStatus::kOk);
       ASSERT_GT(periods_to(s, SessionState::kDone), 0);
       EXPECT_FALSE(s.finished());  // done, but no idle command written yet
       (void)s.step();

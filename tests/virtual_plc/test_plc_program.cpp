@@ -542,7 +542,7 @@ TEST(PlcCommandCheckAccepts, NaNInDisabledLegAndWatchdogBounds) {
   const auto accepted = [](const Cmd& c) {
     vp::PlcCommand out;
     const auto b = c.bytes();
-    return vp::check_command(b, 1000, 50, out) == vp::CommandCheck::kAccepted &&
+    return vp::check_command(b, 1000, 50, out) == vp::CommandCheck::kOk &&
            out.sequence == c.sequence;
   };
   Cmd c;

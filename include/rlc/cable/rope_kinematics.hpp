@@ -18,15 +18,29 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdint>
+#include <string_view>
 #include <type_traits>
 
 namespace rlc {
 
-enum class RopeKinematicsStatus {
-  kOk,
+enum class RopeKinematicsStatus : std::uint8_t {
+  kOk = 0,
   kInvalidInput,  ///< non-finite posture: outputs zeroed
   kZeroLength,    ///< some rope has (numerically) zero length: its u_i and column are zero
 };
+
+[[nodiscard]] constexpr std::string_view to_string(RopeKinematicsStatus s) noexcept {
+  switch (s) {
+    case RopeKinematicsStatus::kOk:
+      return "ok";
+    case RopeKinematicsStatus::kInvalidInput:
+      return "invalid_input";
+    case RopeKinematicsStatus::kZeroLength:
+      return "zero_length";
+  }
+  return "unknown";
+}
 
 /// Everything about the ropes at one posture.
 template <typename Scalar, int Ropes = 6>

@@ -70,7 +70,7 @@ struct LearnedProfile {
 
 class ProfileError : public std::runtime_error {
  public:
-  enum class Code {
+  enum class Code : std::uint8_t {
     kIo,                  ///< file cannot be opened, read or written
     kBadMagic,            ///< not a learned-profile file
     kUnsupportedVersion,  ///< format version this build does not read
@@ -90,6 +90,36 @@ class ProfileError : public std::runtime_error {
  private:
   Code code_;
 };
+
+[[nodiscard]] constexpr std::string_view to_string(ProfileError::Code s) noexcept {
+  switch (s) {
+    case ProfileError::Code::kIo:
+      return "io";
+    case ProfileError::Code::kBadMagic:
+      return "bad_magic";
+    case ProfileError::Code::kUnsupportedVersion:
+      return "unsupported_version";
+    case ProfileError::Code::kTruncated:
+      return "truncated";
+    case ProfileError::Code::kSizeMismatch:
+      return "size_mismatch";
+    case ProfileError::Code::kChecksum:
+      return "checksum";
+    case ProfileError::Code::kMalformed:
+      return "malformed";
+    case ProfileError::Code::kDofMismatch:
+      return "dof_mismatch";
+    case ProfileError::Code::kBasisSizeMismatch:
+      return "basis_size_mismatch";
+    case ProfileError::Code::kPeriodMismatch:
+      return "period_mismatch";
+    case ProfileError::Code::kPatientMismatch:
+      return "patient_mismatch";
+    case ProfileError::Code::kOutOfBounds:
+      return "out_of_bounds";
+  }
+  return "unknown";
+}
 
 namespace detail {
 

@@ -27,7 +27,7 @@
 
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/cable/tension_result.hpp"
-#include "rlc/core/leg_side.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/leg_channel.hpp"

@@ -113,7 +113,7 @@ struct ControlLoopConfig {
 
 /// `Controller`: a JointController (control/joint_controller.hpp) for 2 joints
 /// (RepetitiveLearningController, PdController, ComputedTorqueController).
-/// `TensionSolver`: solve(A′, τ) → TensionResult<Scalar, 6> (cable/).
+/// `TensionSolver`: solve(A′, τ) → TensionResult<Scalar, kRopesPerLeg> (cable/).
 /// `Transport`: PlcTransport<Scalar> (S7Transport, SimulatedPlc).
 /// `Supervisor`: LoopSupervisor<Scalar> (supervisor_hook.hpp).
 template <typename Controller, typename TensionSolver, typename Transport,

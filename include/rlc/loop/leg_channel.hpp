@@ -147,7 +147,7 @@ class LegChannel {
       return;
     }
     if (no_fresh) fail(r, LoopStatus::kFeedbackFault);
-    if (fd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorFeedback);
+    if (fd.verdict != SafetyVerdict::kOk) fail(r, LoopStatus::kSupervisorFeedback);
   }
 
   /// Steps 4–5: controller and tensions, only when r is not already safe.
@@ -217,7 +217,7 @@ class LegChannel {
     fault_bits_ |= cd.command_fault_bits;
     if (r.supervisor_reason == 0) r.supervisor_reason = cd.reason;
     apply(cd, r);
-    if (cd.verdict != SafetyVerdict::kProceed) fail(r, LoopStatus::kSupervisorCommand);
+    if (cd.verdict != SafetyVerdict::kOk) fail(r, LoopStatus::kSupervisorCommand);
     finish(r);
     if (!r.safe_output && !r.held_last) {
       last_tensions_n_ = r.tension_n;

@@ -1,6 +1,6 @@
 // What a safety check decides for one control period: one verdict for the
 // supervisor's own checks (SafetySupervisor) and for its answers to the loop
-// (SupervisorDecision). Only kProceed lets the controller's output through;
+// (SupervisorDecision). Only kOk lets the controller's output through;
 // kHoldLast repeats the last supervised command for a bounded time (a missed
 // echo, SupervisorConfig::hold_last_command_s); the others write the SAFE
 // OUTPUT: every rope at its preload T_min, the heartbeat still counting.
@@ -12,7 +12,7 @@
 namespace rlc {
 
 enum class SafetyVerdict : std::uint8_t {
-  kProceed = 0,  ///< run the controller and send its command
+  kOk = 0,  ///< run the controller and send its command
   /// This period only, nothing latched: no fresh feedback inside the watchdog
   /// window. The controller does not run (nothing is learned from stale data).
   kSafeOutput,
@@ -26,8 +26,8 @@ enum class SafetyVerdict : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(SafetyVerdict v) noexcept {
   switch (v) {
-    case SafetyVerdict::kProceed:
-      return "proceed";
+    case SafetyVerdict::kOk:
+      return "ok";
     case SafetyVerdict::kSafeOutput:
       return "safe_output";
     case SafetyVerdict::kLatched:

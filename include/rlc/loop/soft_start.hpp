@@ -37,6 +37,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 
 namespace rlc {
 
@@ -46,6 +47,20 @@ enum class GaitMode : std::uint8_t {
   kWalking,      ///< s = 1: on the gait
   kStopping,     ///< s falling: ramping back to rest
 };
+
+[[nodiscard]] constexpr std::string_view to_string(GaitMode s) noexcept {
+  switch (s) {
+    case GaitMode::kResting:
+      return "resting";
+    case GaitMode::kStarting:
+      return "starting";
+    case GaitMode::kWalking:
+      return "walking";
+    case GaitMode::kStopping:
+      return "stopping";
+  }
+  return "unknown";
+}
 
 /// Quintic smoothstep β(s) and its derivatives with respect to s (s clamped to [0, 1]).
 template <typename Scalar>

@@ -6,11 +6,11 @@
 //   1. on_feedback(FeedbackReview) — after read_feedback and the loop's own
 //      basic checks, BEFORE the controller. The review carries θ_d, the
 //      controller's reference for this period, evaluated by the loop (the
-//      supervisor never sees the controller). Any verdict but kProceed here
+//      supervisor never sees the controller). Any verdict but kOk here
 //      means: the controller is not updated this period (learning untouched)
 //      and the safe output is written.
 //   2. on_command(CommandReview) — after the controller and the tension
-//      solver, BEFORE write_command. A verdict but kProceed replaces the
+//      solver, BEFORE write_command. A verdict but kOk replaces the
 //      output by the safe one; the controller has already taken its learning
 //      step for this period (deny in on_feedback when learning must not see
 //      the data).
@@ -28,7 +28,7 @@
 // the sequence still advancing (heartbeat). The supervisor only decides; it
 // never writes tensions itself, so no tension can leave [T_min, T_max].
 // A verdict can only make the output safer: when the loop's own checks have
-// already chosen the safe output, kProceed does not undo that.
+// already chosen the safe output, kOk does not undo that.
 //
 // Both calls are noexcept and must not allocate or block (real-time path).
 // A latched fault is the supervisor's business: it returns kLatched every
@@ -79,8 +79,8 @@ enum class FeedbackCheck : std::uint8_t {
 
 /// What a supervisor returns from each call.
 struct SupervisorDecision {
-  /// kProceed: go on as the loop decided; otherwise write the safe output.
-  SafetyVerdict verdict{SafetyVerdict::kProceed};
+  /// kOk: go on as the loop decided; otherwise write the safe output.
+  SafetyVerdict verdict{SafetyVerdict::kOk};
   /// Freeze the controller's learning (k̂, L̂ keep their values) from now on;
   /// the loop applies it. Resuming is the caller's decision, never the loop's.
   bool freeze_learning{false};

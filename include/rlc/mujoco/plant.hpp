@@ -11,6 +11,7 @@
 
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/cable/rope_kinematics.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/model/leg_model.hpp"
 #include "rlc/model/leg_parameters.hpp"
@@ -259,6 +260,6 @@ class MujocoLegPlant {
   std::array<int, static_cast<std::size_t>(Ropes)> tendon_{}, actuator_{};
 };
 
-static_assert(LegPlant<MujocoLegPlant<6>>);
+static_assert(LegPlant<MujocoLegPlant<kRopesPerLeg>>);
 
 }  // namespace rlc

@@ -159,9 +159,9 @@ class LoopSafetySupervisor {
                 static_cast<std::uint32_t>(first_sequence_) <
             0x80000000u)
       echo_seen_ = true;
-    if ((v == SafetyVerdict::kProceed || v == SafetyVerdict::kHoldLast) && hold_)
+    if ((v == SafetyVerdict::kOk || v == SafetyVerdict::kHoldLast) && hold_)
       v = SafetyVerdict::kSafeOutput;
-    controller_runs_ = v == SafetyVerdict::kProceed && r.check == FeedbackCheck::kOk;
+    controller_runs_ = v == SafetyVerdict::kOk && r.check == FeedbackCheck::kOk;
     return decide(v);
   }
 
@@ -172,11 +172,11 @@ class LoopSafetySupervisor {
       have_first_sequence_ = true;
     }
     if (!controller_runs_ || c.controller_skipped || core_.faulted())
-      return decide(core_.faulted() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed);
-    SafetyVerdict v = SafetyVerdict::kProceed;
+      return decide(core_.faulted() ? SafetyVerdict::kLatched : SafetyVerdict::kOk);
+    SafetyVerdict v = SafetyVerdict::kOk;
     if (is_fault(c.control)) v = core_.trip(FaultReason::kControllerFault, int(c.control));
-    if (v == SafetyVerdict::kProceed) v = core_.check_torque(c.torque_nm);
-    if (v == SafetyVerdict::kProceed) v = core_.check_tensions(c.tension_n, c.tension);
+    if (v == SafetyVerdict::kOk) v = core_.check_torque(c.torque_nm);
+    if (v == SafetyVerdict::kOk) v = core_.check_tensions(c.tension_n, c.tension);
     return decide(v);
   }
 

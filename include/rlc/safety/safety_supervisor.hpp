@@ -10,7 +10,7 @@
 //   3. check_tensions(T, s)    T finite and in [T_min, T_max]; τ realisable.
 //   4. next_sequence() for the command block, then on_write(status): the
 //      command heartbeat (consecutive failed writes).
-// Each returns a SafetyVerdict (loop/safety_verdict.hpp): kProceed,
+// Each returns a SafetyVerdict (loop/safety_verdict.hpp): kOk,
 // kSafeOutput (no fresh feedback inside the watchdog window: skip the
 // controller, write the safe output this period, nothing latched) or kLatched.
 //
@@ -163,7 +163,7 @@ class SafetySupervisor {
     for (int i = 0; i < Dof; ++i)
       if (!std::isfinite(in.velocity_rad_s[i]))
         return latch(FaultReason::kNonFiniteFeedback, Dof + i, in.velocity_rad_s[i], Scalar(0));
-    if (const auto v = check_rope_forces(in, elapsed); v != SafetyVerdict::kProceed) return v;
+    if (const auto v = check_rope_forces(in, elapsed); v != SafetyVerdict::kOk) return v;
     for (int i = 0; i < Dof; ++i) {
       const Scalar lo = config_.position_limits.lower_rad[i] - config_.position_margin_rad[i];
       const Scalar hi = config_.position_limits.upper_rad[i] + config_.position_margin_rad[i];
@@ -192,7 +192,7 @@ class SafetySupervisor {
       if (!(std::abs(e) <= config_.max_tracking_error_rad[i]))
         return latch(FaultReason::kTrackingError, i, e, config_.max_tracking_error_rad[i]);
     }
-    return SafetyVerdict::kProceed;
+    return SafetyVerdict::kOk;
   }
 
   /// Step 2: the controller's output.
@@ -213,7 +213,7 @@ class SafetySupervisor {
       if (std::abs(torque_nm[i]) > config_.max_torque_nm[i])
         return latch(FaultReason::kTorqueLimit, i, torque_nm[i], config_.max_torque_nm[i]);
     }
-    return SafetyVerdict::kProceed;
+    return SafetyVerdict::kOk;
   }
 
   /// Step 3: the tensions about to be sent and the solver's status.
@@ -238,7 +238,7 @@ class SafetySupervisor {
       return latch(FaultReason::kTensionInfeasible, -1, Scalar(infeasible_periods_),
                    Scalar(config_.max_infeasible_periods), static_cast<int>(status));
     }
-    return SafetyVerdict::kProceed;
+    return SafetyVerdict::kOk;
   }
 
   /// Step 4a: the command heartbeat — the sequence number of this period's
@@ -274,7 +274,7 @@ class SafetySupervisor {
       return latch(FaultReason::kCommandHeartbeat, -1, Scalar(write_failures_),
                    Scalar(config_.max_write_failures), static_cast<int>(status));
     }
-    return fault_.active() ? SafetyVerdict::kLatched : SafetyVerdict::kProceed;
+    return fault_.active() ? SafetyVerdict::kLatched : SafetyVerdict::kOk;
   }
 
   /// Latches kExternalStop (or `reason`, with a detail code) unless a fault
@@ -325,10 +325,10 @@ class SafetySupervisor {
   SafetyVerdict check_rope_forces(const Feedback& in, int elapsed) noexcept {
     if (in.rope_count <= 0 || in.plc_mode != PlcMode::kTorque) {
       rope_off_s_.setZero();
-      return SafetyVerdict::kProceed;
+      return SafetyVerdict::kOk;
     }
     const auto& e = sent_[static_cast<std::uint32_t>(in.sequence_echo) % kSentHistory];
-    if (!e.valid || e.sequence != in.sequence_echo) return SafetyVerdict::kProceed;
+    if (!e.valid || e.sequence != in.sequence_echo) return SafetyVerdict::kOk;
     const int n = in.rope_count < Ropes ? in.rope_count : Ropes;
     for (int r = 0; r < n; ++r) {
       const Scalar off = std::abs(in.rope_force_n[r] - e.tension_n[r]);
@@ -338,7 +338,7 @@ class SafetySupervisor {
       if (rope_off_s_[r] > config_.rope_force_time_s)
         return latch(FaultReason::kRopeForce, r, in.rope_force_n[r], e.tension_n[r]);
     }
-    return SafetyVerdict::kProceed;
+    return SafetyVerdict::kOk;
   }
 
   SafetyVerdict latch(FaultReason reason, int index, Scalar value, Scalar limit,

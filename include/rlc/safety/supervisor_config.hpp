@@ -4,6 +4,7 @@
 
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/core/math.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/trajectory/range_of_motion.hpp"
 
@@ -14,7 +15,8 @@
 
 namespace rlc {
 
-/// Supervisor configuration for `Dof` joints and `Ropes` ropes (one leg: 2, 6).
+/// Supervisor configuration for `Dof` joints and `Ropes` ropes (one leg: kJointsPerLeg,
+/// kRopesPerLeg).
 ///
 /// Range of motion. `position_limits` are the anatomical (or tighter, per
 /// patient) limits. Two tolerances widen them, for two different purposes:
@@ -118,12 +120,12 @@ namespace presets {
 /// matched PD's 11° peak and the RLC's first-cycle 6°); torque 60 / 40 N·m
 /// (tuned_default's τ_max: the controller saturates first); ropes 10…400 N.
 template <typename Scalar>
-SupervisorConfig<Scalar, 2, 6> leg_supervisor() {
-  SupervisorConfig<Scalar, 2, 6> c;
+SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg> leg_supervisor() {
+  SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg> c;
   c.position_limits = human_leg_limits<Scalar>();
   c.max_velocity_rad_s << Scalar(4), Scalar(6);
   c.max_torque_nm << Scalar(60), Scalar(40);
-  c.tension = TensionLimits<Scalar, 6>::common(Scalar(10), Scalar(400));
+  c.tension = TensionLimits<Scalar, kRopesPerLeg>::common(Scalar(10), Scalar(400));
   return c;
 }
 

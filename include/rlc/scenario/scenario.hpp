@@ -21,8 +21,8 @@
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/control/gains.hpp"
 #include "rlc/control/presets.hpp"
-#include "rlc/core/leg_side.hpp"
 #include "rlc/core/math.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/state_predictor.hpp"
@@ -91,7 +91,7 @@ struct SegmentOverride {
 /// affected leg, 1 on the other).
 struct LegSideScenario {
   std::optional<double> height_m, mass_kg;
-  std::optional<Eigen::Vector2d> stiffness_nm_rad, damping_nms_rad;
+  std::optional<JointVector<double>> stiffness_nm_rad, damping_nms_rad;
   double disturbance_scale{1};
 };
 
@@ -103,9 +103,9 @@ struct PatientScenario {
   double mass_kg{70.0};
   SegmentOverride thigh{}, shank{};
   double gravity_m_s2{LegParameters<double>{}.gravity_m_s2};
-  Eigen::Vector2d stiffness_nm_rad{LegParameters<double>{}.stiffness_nm_rad};
-  Eigen::Vector2d neutral_angle_rad{LegParameters<double>{}.neutral_angle_rad};
-  Eigen::Vector2d damping_nms_rad{LegParameters<double>{}.damping_nms_rad};
+  JointVector<double> stiffness_nm_rad{LegParameters<double>{}.stiffness_nm_rad};
+  JointVector<double> neutral_angle_rad{LegParameters<double>{}.neutral_angle_rad};
+  JointVector<double> damping_nms_rad{LegParameters<double>{}.damping_nms_rad};
   EndOfRangeParameters<double> end_of_range{};
 };
 
@@ -156,9 +156,9 @@ struct RopesScenario {
   RopeGeometrySource geometry{RopeGeometrySource::kDefault};
   std::optional<double> hip_height_m{};  ///< default layout; unset: 0.530 × height
   FrameDimensions<double> frame{};       ///< default layout
-  double min_rope_length_m{RopeGeometry<double, 6>{}.min_rope_length_m};
-  std::array<RopeAttachment<double>, 6> ropes{};  ///< used with kExplicit
-  TensionLimits<double, 6> tension{};
+  double min_rope_length_m{RopeGeometry<double, kRopesPerLeg>{}.min_rope_length_m};
+  std::array<RopeAttachment<double>, kRopesPerLeg> ropes{};  ///< used with kExplicit
+  TensionLimits<double, kRopesPerLeg> tension{};
 };
 
 /// [safety]: limits of the SafetySupervisor (defaults:
@@ -166,12 +166,13 @@ struct RopesScenario {
 /// bounds are ropes.tension_*, so each value has one place in the file.
 struct SafetyScenario {
   JointLimits<double, 2> position_limits{presets::leg_supervisor<double>().position_limits};
-  Eigen::Vector2d position_margin_rad{presets::leg_supervisor<double>().position_margin_rad};
+  JointVector<double> position_margin_rad{presets::leg_supervisor<double>().position_margin_rad};
   double trajectory_tolerance_rad{presets::leg_supervisor<double>().trajectory_tolerance_rad};
-  Eigen::Vector2d max_velocity_rad_s{presets::leg_supervisor<double>().max_velocity_rad_s};
+  JointVector<double> max_velocity_rad_s{presets::leg_supervisor<double>().max_velocity_rad_s};
   double max_position_jump_rad{presets::leg_supervisor<double>().max_position_jump_rad};
-  Eigen::Vector2d max_tracking_error_rad{presets::leg_supervisor<double>().max_tracking_error_rad};
-  Eigen::Vector2d max_torque_nm{presets::leg_supervisor<double>().max_torque_nm};
+  JointVector<double> max_tracking_error_rad{
+      presets::leg_supervisor<double>().max_tracking_error_rad};
+  JointVector<double> max_torque_nm{presets::leg_supervisor<double>().max_torque_nm};
   /// Feedback gaps bridged before the stale / timeout fault (s, [0, 60]): the
   /// supervisor's window is the whole periods within it, floor(max_stale_s /
   /// dt_s) (2 at the default 1 kHz). In seconds so that a change of period
@@ -237,7 +238,7 @@ struct SimulationScenario {
 /// Evaluation is noexcept and allocation-free (a switch, no virtual call).
 class ScenarioDisturbance {
  public:
-  using Vector2 = Eigen::Vector2d;
+  using Vector2 = JointVector<double>;
   using Smooth = DisturbanceScenario::Smooth;
 
   /// Throws ConfigError (library field names) for bad parameters.
@@ -337,7 +338,7 @@ struct Scenario {
     // T_ref = 50 N per rope: 40 N above the 10 N preload, so the PLC's force
     // loop can undershoot without slackening a rope, and ~300 N of total
     // co-contraction instead of the midpoint's ~1.2 kN on the patient's leg.
-    s.ropes.tension.reference_n = Eigen::Matrix<double, 6, 1>::Constant(kPatientReferenceTensionN);
+    s.ropes.tension.reference_n = RopeVector<double>::Constant(kPatientReferenceTensionN);
     return s;
   }
 
@@ -470,9 +471,9 @@ struct Scenario {
   }
 
   /// Rope geometry for the patient's thigh and shank lengths.
-  RopeGeometry<double, 6> rope_geometry() const {
+  RopeGeometry<double, kRopesPerLeg> rope_geometry() const {
     const auto leg = leg_parameters();
-    RopeGeometry<double, 6> g;
+    RopeGeometry<double, kRopesPerLeg> g;
     detail::relay_config_error({{"rope_geometry.ropes", "ropes.rope"},
                                 {"rope_geometry.frame.", "ropes.frame_"},
                                 {"rope_geometry.thigh_length_m", "patient.thigh.length_m"},
@@ -480,7 +481,7 @@ struct Scenario {
                                 {"rope_geometry.", "ropes."}},
                                [&] {
                                  if (ropes.geometry == RopeGeometrySource::kDefault) {
-                                   g = RopeGeometry<double, 6>::default_for(
+                                   g = RopeGeometry<double, kRopesPerLeg>::default_for(
                                        leg.thigh.length_m, leg.shank.length_m, hip_height_m(),
                                        ropes.frame);
                                  } else {
@@ -494,7 +495,7 @@ struct Scenario {
     return g;
   }
 
-  TensionLimits<double, 6> tension_limits() const { return ropes.tension; }
+  TensionLimits<double, kRopesPerLeg> tension_limits() const { return ropes.tension; }
 
   SimulationSettings<double> simulation_settings() const {
     SimulationSettings<double> s;
@@ -541,8 +542,8 @@ struct Scenario {
   /// safety.max_stale_s in whole periods of simulation.dt_s.
   int stale_window_periods() const { return whole_periods(safety.max_stale_s, simulation.dt_s); }
 
-  SupervisorConfig<double, 2, 6> supervisor_config() const {
-    SupervisorConfig<double, 2, 6> c;
+  SupervisorConfig<double, kJointsPerLeg, kRopesPerLeg> supervisor_config() const {
+    SupervisorConfig<double, kJointsPerLeg, kRopesPerLeg> c;
     c.period_s = simulation.dt_s;
     c.position_limits = safety.position_limits;
     c.position_margin_rad = safety.position_margin_rad;
@@ -677,7 +678,7 @@ struct Scenario {
   void validate_ropes() const {
     if (ropes.hip_height_m) require_positive("ropes.hip_height_m", *ropes.hip_height_m);
     require_positive("ropes.frame_width_m", ropes.frame.width_m);
-    for (int i = 0; i < 6; ++i)
+    for (int i = 0; i < kRopesPerLeg; ++i)
       if (ropes.ropes[static_cast<std::size_t>(i)].segment != LegSegment::kThigh &&
           ropes.ropes[static_cast<std::size_t>(i)].segment != LegSegment::kShank)
         detail::throw_config_error(
@@ -706,7 +707,8 @@ struct Scenario {
          {"supervisor.trajectory.joint", "trajectory.joint"},
          {"supervisor.", "safety."}},
         [&] {
-          const SafetySupervisor<double, 2, 6> supervisor(supervisor_config());
+          const SafetySupervisor<double, kJointsPerLeg, kRopesPerLeg> supervisor(
+              supervisor_config());
           supervisor.check_trajectory(joint_trajectory());
         });
   }

@@ -25,8 +25,8 @@ using ScenarioGait = decltype(std::declval<const Scenario&>().joint_trajectory()
 /// (default: the gait's posture at phase 0) with `initial_velocity_rad_s`
 /// (default: 0, a leg at rest before the session starts).
 inline SimulatedPlcConfig<double> simulated_plc_config(
-    const Scenario& sc, std::optional<Eigen::Vector2d> initial_position_rad = std::nullopt,
-    Eigen::Vector2d initial_velocity_rad_s = Eigen::Vector2d::Zero()) {
+    const Scenario& sc, std::optional<JointVector<double>> initial_position_rad = std::nullopt,
+    JointVector<double> initial_velocity_rad_s = JointVector<double>::Zero()) {
   const auto gait = sc.joint_trajectory();
   SimulatedPlcConfig<double> c;
   c.leg = sc.leg_parameters();
@@ -39,7 +39,7 @@ inline SimulatedPlcConfig<double> simulated_plc_config(
   c.initial_position_rad =
       initial_position_rad
           ? *initial_position_rad
-          : Eigen::Vector2d(gait.at_phase(0.0, sc.trajectory.speed_factor).position);
+          : JointVector<double>(gait.at_phase(0.0, sc.trajectory.speed_factor).position);
   c.initial_velocity_rad_s = initial_velocity_rad_s;
   c.noise = sc.disturbance.noise;
   return c;

@@ -3,6 +3,7 @@
 // are located at their key; parse_scenario and load_scenario.
 #pragma once
 
+#include "rlc/core/robot.hpp"
 #include "rlc/scenario/toml_walker.hpp"
 
 #include <toml++/toml.h>
@@ -67,7 +68,7 @@ inline void read_patient(const Table& root, Scenario& s) {
     double v = 0;
     if (t->number("height_m", v)) o.height_m = v;
     if (t->number("mass_kg", v)) o.mass_kg = v;
-    Eigen::Vector2d j;
+    JointVector<double> j;
     if (t->vector("stiffness_nm_rad", j, kJoints)) o.stiffness_nm_rad = j;
     if (t->vector("damping_nms_rad", j, kJoints)) o.damping_nms_rad = j;
     t->number("disturbance_scale", o.disturbance_scale);
@@ -203,12 +204,12 @@ inline void read_harmonic_rows(const Table& t, std::string_view key,
   const auto* n = t.get(key);
   if (!n) t.missing(key, shape);
   const auto* a = n->as_array();
-  if (!a || a->size() != 2)
+  if (!a || a->size() != std::size_t(kJointsPerLeg))
     t.fail(
         key, *n,
         "expected " + shape + ", got " + (a ? std::to_string(a->size()) + " rows" : type_name(*n)));
   out.setZero();
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
     const auto row = t.numbers_of(detail::indexed(t.key_path(key), i),
                                   (*a)[static_cast<std::size_t>(i)], 0, kScenarioHarmonics, shape);
     for (std::size_t k = 0; k < row.size(); ++k) out(i, static_cast<Eigen::Index>(k)) = row[k];
@@ -249,12 +250,13 @@ inline void read_disturbance(const Table& root, Scenario& s) {
 }
 
 /// A number (same for every rope) or 6 numbers.
-inline void read_tension(const Table& t, std::string_view key, Eigen::Matrix<double, 6, 1>& out) {
+inline void read_tension(const Table& t, std::string_view key, RopeVector<double>& out) {
   const auto* n = t.get(key);
   if (!n) return;
   if (n->is_array()) {
-    const auto v = t.numbers_of(t.key_path(key), *n, 6, 6, "a number or 6 numbers (one per rope)");
-    for (int i = 0; i < 6; ++i) out[i] = v[static_cast<std::size_t>(i)];
+    const auto v = t.numbers_of(t.key_path(key), *n, kRopesPerLeg, kRopesPerLeg,
+                                "a number or 6 numbers (one per rope)");
+    for (int i = 0; i < kRopesPerLeg; ++i) out[i] = v[static_cast<std::size_t>(i)];
   } else if (n->is_number()) {
     out.setConstant(to_double(t.context(), t.key_path(key), *n));
   } else {
@@ -293,9 +295,11 @@ inline void read_ropes(const Table& root, Scenario& s) {
           t->context(), *(*a)[i].as_table(),
           detail::indexed(t->key_path("rope"), static_cast<long long>(i)),
           std::initializer_list<std::string_view>{"anchor_m", "segment", "along_m", "across_m"});
-    if (a->size() != 6)
-      t->fail("rope", *n, "expected exactly 6 ropes, got " + std::to_string(a->size()));
-    for (std::size_t i = 0; i < 6; ++i) {
+    if (a->size() != std::size_t(kRopesPerLeg))
+      t->fail("rope", *n,
+              "expected exactly " + std::to_string(kRopesPerLeg) + " ropes, got " +
+                  std::to_string(a->size()));
+    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i) {
       const Table& r = tables[i];
       auto& rope = d.ropes[i];
       r.vector_required("anchor_m", rope.anchor_m, "2 numbers [x, y] in m, hip frame");
@@ -309,7 +313,7 @@ inline void read_ropes(const Table& root, Scenario& s) {
   read_tension(*t, "tension_min_n", d.tension.min_n);
   read_tension(*t, "tension_max_n", d.tension.max_n);
   if (t->get("tension_ref_n")) {
-    Eigen::Matrix<double, 6, 1> ref = d.tension.mid_n();
+    RopeVector<double> ref = d.tension.mid_n();
     read_tension(*t, "tension_ref_n", ref);
     d.tension.reference_n = ref;
   }

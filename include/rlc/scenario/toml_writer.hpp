@@ -271,8 +271,8 @@ inline std::string to_toml(const Scenario& s) {
     w.key("frame_height_m", toml_float(r.frame.height_m));
   }
   w.key("min_rope_length_m", toml_float(r.min_rope_length_m));
-  const auto bound = [](const Eigen::Matrix<double, 6, 1>& v) {  // one number when all equal
-    for (int i = 1; i < 6; ++i)
+  const auto bound = [](const RopeVector<double>& v) {  // one number when all equal
+    for (int i = 1; i < kRopesPerLeg; ++i)
       if (!(v[i] == v[0]) || std::signbit(v[i]) != std::signbit(v[0])) return toml_array(v);
     return toml_float(v[0]);
   };

@@ -22,6 +22,7 @@
 
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/control/types.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/safety/fault.hpp"
 #include "rlc/session/session_state.hpp"
@@ -49,12 +50,12 @@ struct SessionLogRecord {
   std::uint64_t period{0};
   double time_s{0};
   double phase{0};
-  std::array<double, 2> position_rad{};
-  std::array<double, 2> velocity_rad_s{};
-  std::array<double, 2> desired_position_rad{};
-  std::array<double, 2> e_f_rad{};
-  std::array<double, 2> torque_nm{};
-  std::array<double, 6> tension_n{};
+  std::array<double, kJointsPerLeg> position_rad{};
+  std::array<double, kJointsPerLeg> velocity_rad_s{};
+  std::array<double, kJointsPerLeg> desired_position_rad{};
+  std::array<double, kJointsPerLeg> e_f_rad{};
+  std::array<double, kJointsPerLeg> torque_nm{};
+  std::array<double, kRopesPerLeg> tension_n{};
   std::uint8_t state{0};
   std::uint8_t safe_output{0};
   std::uint8_t loop_status{0};

@@ -86,7 +86,7 @@ struct OperatorCommand {
 
 /// The real-time thread's answer to a command.
 enum class CommandStatus : std::uint8_t {
-  kAccepted = 0,
+  kOk = 0,
   kWrongState,    ///< not allowed in the current state (nothing changed)
   kInvalidValue,  ///< value out of range or not finite (nothing changed)
   kMailboxFull,   ///< post() only: the command was not queued
@@ -95,8 +95,8 @@ enum class CommandStatus : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(CommandStatus s) noexcept {
   switch (s) {
-    case CommandStatus::kAccepted:
-      return "accepted";
+    case CommandStatus::kOk:
+      return "ok";
     case CommandStatus::kWrongState:
       return "wrong_state";
     case CommandStatus::kInvalidValue:

@@ -42,6 +42,7 @@
 
 #include "rlc/cable/rope_geometry.hpp"
 #include "rlc/core/math.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/learning/learned_profile.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/soft_start.hpp"
@@ -115,9 +116,9 @@ struct SessionStatus {
   bool awaiting_echo{true};  ///< no command echoed by the PLC yet: preload only
   bool profile_loaded{false};
   std::int64_t cycles_completed{0};                    ///< gait cycles with an RMS below
-  std::array<double, 2> last_cycle_rms_rad{};          ///< RMS of θ − θ_d over the last cycle
+  std::array<double, kJointsPerLeg> last_cycle_rms_rad{};  ///< RMS of θ − θ_d over the last cycle
   SessionState last_cycle_state{SessionState::kIdle};  ///< state at the end of that cycle
-  std::array<double, 6> tension_n{};                   ///< written last period (N)
+  std::array<double, kRopesPerLeg> tension_n{};        ///< written last period (N)
   double min_tension_n{0}, max_tension_n{0};           ///< over every rope and period so far (N)
   FaultReason fault_reason{FaultReason::kNone};
   int fault_index{-1}, fault_detail{0};
@@ -129,7 +130,7 @@ struct SessionStatus {
   double max_latency_ns{0};
   std::uint32_t last_command_id{0};
   OperatorCommandKind last_command{OperatorCommandKind::kStart};
-  CommandStatus last_command_status{CommandStatus::kAccepted};
+  CommandStatus last_command_status{CommandStatus::kOk};
   std::uint64_t commands_handled{0};
   std::uint64_t safe_output_periods{0};
   std::uint64_t log_dropped{0};
@@ -317,7 +318,7 @@ class TherapySession {
   /// Queues a command for the next period; kMailboxFull when it cannot.
   /// The answer appears in status().last_command_status with its id.
   [[nodiscard]] CommandStatus post(const OperatorCommand& c) noexcept {
-    return mailbox_.try_push(c) ? CommandStatus::kAccepted : CommandStatus::kMailboxFull;
+    return mailbox_.try_push(c) ? CommandStatus::kOk : CommandStatus::kMailboxFull;
   }
   /// The snapshot of the last period (lock-free, consistent).
   SessionStatus status() const noexcept { return snapshot_.read(); }
@@ -372,7 +373,6 @@ class TherapySession {
   SessionState state() const noexcept { return state_; }
   Controller& controller() noexcept { return controller_; }
   const Controller& controller() const noexcept { return controller_; }
-  Loop& loop() noexcept { return loop_; }
   const Loop& loop() const noexcept { return loop_; }
   const Supervisor& supervisor() const noexcept { return loop_.supervisor(); }
   const GaitTransition<Scalar>& transition() const noexcept { return transition_; }
@@ -445,41 +445,41 @@ class TherapySession {
         if (state_ == SessionState::kIdle) {
           state_ = SessionState::kSoftStart;
           ramp_started_ = false;
-          return CommandStatus::kAccepted;
+          return CommandStatus::kOk;
         }
         if (state_ == SessionState::kSoftStop) {
           (void)transition_.start();
           state_ = SessionState::kSoftStart;
-          return CommandStatus::kAccepted;
+          return CommandStatus::kOk;
         }
         return CommandStatus::kWrongState;
       case K::kSoftStop:
         if (state_ == SessionState::kSoftStart && !ramp_started_) {
           state_ = SessionState::kIdle;  // nothing has moved yet
-          return CommandStatus::kAccepted;
+          return CommandStatus::kOk;
         }
         if (state_ == SessionState::kSoftStart || state_ == SessionState::kTraining) {
           (void)transition_.stop();
           state_ = SessionState::kSoftStop;
-          return CommandStatus::kAccepted;
+          return CommandStatus::kOk;
         }
         return CommandStatus::kWrongState;
       case K::kSetSpeed:
         if (!running) return CommandStatus::kWrongState;
         return loop_.set_target_speed(Scalar(c.value)) == ClockStatus::kOk
-                   ? CommandStatus::kAccepted
+                   ? CommandStatus::kOk
                    : CommandStatus::kInvalidValue;
       case K::kSetGuidance:
         if (!running) return CommandStatus::kWrongState;
         if (!(c.value >= 0.0 && c.value <= 1.0)) return CommandStatus::kInvalidValue;
         guidance_target_ = Scalar(c.value);
-        return CommandStatus::kAccepted;
+        return CommandStatus::kOk;
       case K::kFreezeLearning:
       case K::kResumeLearning:
         if (!kLearns) return CommandStatus::kNotLearning;
         if (!running) return CommandStatus::kWrongState;
         learning_allowed_ = c.kind == K::kResumeLearning;
-        return CommandStatus::kAccepted;
+        return CommandStatus::kOk;
       case K::kResetFault:
         if (state_ != SessionState::kFault) return CommandStatus::kWrongState;
         loop_.supervisor().reset();
@@ -490,11 +490,11 @@ class TherapySession {
         transition_.set_resting();
         ramp_started_ = false;
         state_ = SessionState::kIdle;
-        return CommandStatus::kAccepted;
+        return CommandStatus::kOk;
       case K::kEmergencyStop:
         (void)loop_.supervisor().trip();
         if (state_ != SessionState::kFault) enter_fault(double(loop_.clock().elapsed_s()));
-        return CommandStatus::kAccepted;
+        return CommandStatus::kOk;
     }
     return CommandStatus::kInvalidValue;
   }
@@ -578,7 +578,7 @@ class TherapySession {
     // Per-cycle RMS of θ − θ_d (the reference the controller tracked).
     if (r.cycle != rms_cycle_) {
       if (rms_count_ > 0) {
-        for (int j = 0; j < 2; ++j)
+        for (int j = 0; j < kJointsPerLeg; ++j)
           last_rms_[std::size_t(j)] = std::sqrt(rms_sum_[j] / double(rms_count_));
         ++cycles_completed_;
         last_cycle_state_ = state_;
@@ -634,7 +634,7 @@ class TherapySession {
     rec.period = r.period;
     rec.time_s = double(r.time_s);
     rec.phase = double(r.phase);
-    for (std::size_t j = 0; j < 2; ++j) {
+    for (std::size_t j = 0; j < std::size_t(kJointsPerLeg); ++j) {
       const auto i = Eigen::Index(j);
       rec.position_rad[j] = double(r.position_rad[i]);
       rec.velocity_rad_s[j] = double(r.velocity_rad_s[i]);
@@ -642,7 +642,8 @@ class TherapySession {
       rec.e_f_rad[j] = double(r.e_f_rad[i]);
       rec.torque_nm[j] = double(r.torque_nm[i]);
     }
-    for (std::size_t i = 0; i < 6; ++i) rec.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
+      rec.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
     rec.state = static_cast<std::uint8_t>(state_);
     rec.safe_output = r.safe_output;
     rec.loop_status = static_cast<std::uint8_t>(r.status);
@@ -671,7 +672,8 @@ class TherapySession {
     s.cycles_completed = cycles_completed_;
     s.last_cycle_rms_rad = last_rms_;
     s.last_cycle_state = last_cycle_state_;
-    for (std::size_t i = 0; i < 6; ++i) s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
+      s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
     if (loop_.periods() > 0) {
       s.min_tension_n = min_tension_;
       s.max_tension_n = max_tension_;
@@ -737,16 +739,16 @@ class TherapySession {
   double max_latency_ns_{0};
 
   OperatorCommand last_command_{};
-  CommandStatus last_command_status_{CommandStatus::kAccepted};
+  CommandStatus last_command_status_{CommandStatus::kOk};
   std::uint64_t commands_handled_{0};
   std::uint64_t safe_periods_{0};
   double min_tension_{std::numeric_limits<double>::infinity()};
   double max_tension_{-std::numeric_limits<double>::infinity()};
 
   std::int64_t rms_cycle_{0};
-  Eigen::Vector2d rms_sum_{Eigen::Vector2d::Zero()};
+  JointVector<double> rms_sum_{JointVector<double>::Zero()};
   std::int64_t rms_count_{0};
-  std::array<double, 2> last_rms_{};
+  std::array<double, kJointsPerLeg> last_rms_{};
   std::int64_t cycles_completed_{0};
   SessionState last_cycle_state_{SessionState::kIdle};
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "rlc/core/math.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 
@@ -19,8 +20,8 @@ struct JointLimits {
 /// Human range of motion used by the robot (docs/design.md §2): hip −30°…120°
 /// (flexion positive), knee flexion 0°…120°.
 template <typename Scalar>
-JointLimits<Scalar, 2> human_leg_limits() {
-  JointLimits<Scalar, 2> l;
+JointLimits<Scalar, kJointsPerLeg> human_leg_limits() {
+  JointLimits<Scalar, kJointsPerLeg> l;
   l.lower_rad << deg_to_rad(Scalar(-30)), deg_to_rad(Scalar(0));
   l.upper_rad << deg_to_rad(Scalar(120)), deg_to_rad(Scalar(120));
   return l;

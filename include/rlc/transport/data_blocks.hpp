@@ -4,19 +4,19 @@
 // rlc/transport/s7/data_block_codec.hpp.
 #pragma once
 
+#include "rlc/core/robot.hpp"
+
 #include <Eigen/Core>
 
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace rlc {
 
 /// Version of the block layout; first INT of both blocks. Bump on any change.
 inline constexpr std::int16_t kBlockLayoutVersion = 3;
-inline constexpr int kMaxLegs = 2;       ///< legs per block (leg 0, leg 1)
-inline constexpr int kRopesPerLeg = 6;   ///< ropes (drive units) per leg
-inline constexpr int kJointsPerLeg = 2;  ///< [hip, knee]
 
 /// Operating mode requested by the controller (command) / executed by the PLC (feedback).
 enum class PlcMode : std::int16_t {
@@ -25,6 +25,20 @@ enum class PlcMode : std::int16_t {
   kHold = 2,        ///< drives hold their current rope lengths (position mode)
   kFaultReset = 3,  ///< acknowledge PLC faults, then behave as idle
 };
+
+[[nodiscard]] constexpr std::string_view to_string(PlcMode s) noexcept {
+  switch (s) {
+    case PlcMode::kIdle:
+      return "idle";
+    case PlcMode::kTorque:
+      return "torque";
+    case PlcMode::kHold:
+      return "hold";
+    case PlcMode::kFaultReset:
+      return "fault_reset";
+  }
+  return "unknown";
+}
 inline constexpr std::int16_t kPlcModeCount = 4;
 
 /// Bits of the feedback status word (bit k = value bit k of the WORD, i.e. the

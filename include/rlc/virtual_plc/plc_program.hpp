@@ -10,6 +10,7 @@
 #pragma once
 
 #include "rlc/core/math.hpp"
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/transport/s7/big_endian.hpp"
 
@@ -19,10 +20,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 namespace rlc::virtual_plc {
 
-inline constexpr int kLegs = 2, kRopes = 6, kJoints = 2;  ///< per block / per leg
+/// The SCL program's array bounds, named as there.
+inline constexpr int kLegs = kMaxLegs, kRopes = kRopesPerLeg, kJoints = kJointsPerLeg;
 inline constexpr std::int16_t kLayoutVersion = 3;
 inline constexpr std::size_t kCommandDbSize = 68, kFeedbackDbSize = 152;
 inline constexpr std::int16_t kAnalogFullScale = 27648;  ///< S7 analog output: +10 V
@@ -131,6 +134,18 @@ struct PlcInputs {
 
 enum class DriveMode : std::uint8_t { kSto, kTorque, kHold };
 
+[[nodiscard]] constexpr std::string_view to_string(DriveMode s) noexcept {
+  switch (s) {
+    case DriveMode::kSto:
+      return "sto";
+    case DriveMode::kTorque:
+      return "torque";
+    case DriveMode::kHold:
+      return "hold";
+  }
+  return "unknown";
+}
+
 struct PlcDriveOutput {
   DriveMode mode{DriveMode::kSto};
   float tension_setpoint_n{0};      ///< after clamp; 0 in hold and STO
@@ -156,7 +171,7 @@ struct PlcCommand {
 };
 
 enum class CommandCheck : std::uint8_t {
-  kAccepted,
+  kOk,  ///< taken over (reason 0 of RLC_CheckCommand)
   kBadLayoutVersion,
   kBadMode,
   kBadLegMask,
@@ -164,6 +179,26 @@ enum class CommandCheck : std::uint8_t {
   kBadTension,
   kBadApplyCycle  ///< a torque command more than max_apply_lead_cycles ahead
 };
+
+[[nodiscard]] constexpr std::string_view to_string(CommandCheck s) noexcept {
+  switch (s) {
+    case CommandCheck::kOk:
+      return "ok";
+    case CommandCheck::kBadLayoutVersion:
+      return "bad_layout_version";
+    case CommandCheck::kBadMode:
+      return "bad_mode";
+    case CommandCheck::kBadLegMask:
+      return "bad_leg_mask";
+    case CommandCheck::kBadWatchdogTime:
+      return "bad_watchdog_time";
+    case CommandCheck::kBadTension:
+      return "bad_tension";
+    case CommandCheck::kBadApplyCycle:
+      return "bad_apply_cycle";
+  }
+  return "unknown";
+}
 
 /// FC "RLC_CheckCommand": decodes `db`; `out` is written only when accepted.
 /// `this_cycle`: the cycle counter this scan reports.
@@ -196,7 +231,7 @@ inline CommandCheck check_command(std::span<const std::uint8_t, kCommandDbSize> 
       double(cycles_after(c.apply_at_cycle, this_cycle)) > max_apply_lead_cycles)
     return CommandCheck::kBadApplyCycle;
   out = c;
-  return CommandCheck::kAccepted;
+  return CommandCheck::kOk;
 }
 
 namespace timing {
@@ -356,6 +391,20 @@ inline std::int16_t tension_to_torque_setpoint(float tension_n, const PlcParamet
 
 enum class PlcState : std::uint8_t { kIdle, kTorque, kHold, kFault };
 
+[[nodiscard]] constexpr std::string_view to_string(PlcState s) noexcept {
+  switch (s) {
+    case PlcState::kIdle:
+      return "idle";
+    case PlcState::kTorque:
+      return "torque";
+    case PlcState::kHold:
+      return "hold";
+    case PlcState::kFault:
+      return "fault";
+  }
+  return "unknown";
+}
+
 /// What the mode machine reads each scan (spec "Mode state machine").
 struct ModeInputs {
   std::int16_t command_mode{command_mode::kIdle};  ///< of the taken-over command
@@ -486,7 +535,7 @@ class PlcProgram {
     std::uint32_t causes = 0;
     const auto this_cycle = static_cast<std::int32_t>(cycle_counter_ + 1u);
     last_check_ = check_command(command_db, this_cycle, p_.max_apply_lead_cycles, command_);
-    if (last_check_ != CommandCheck::kAccepted) causes |= fault_bit::kBadCommand;
+    if (last_check_ != CommandCheck::kOk) causes |= fault_bit::kBadCommand;
     take_tensions(this_cycle);
     // 2. interlocks, referencing, speed limit (state at the start of the scan).
     referencing_.update(now_s, in.drives_powered, in.estop_closed, p_);
@@ -621,7 +670,7 @@ class PlcProgram {
   std::int32_t taken_sequence_{0}, pending_cycle_{0};
   bool taken_any_{false}, pending_{false};
   std::uint64_t late_setpoints_{0};
-  CommandCheck last_check_{CommandCheck::kAccepted};
+  CommandCheck last_check_{CommandCheck::kOk};
   CommandWatchdog watchdog_;
   ReferencingSequence referencing_;
   DriveSpeedLimit speed_limit_;

@@ -1,7 +1,9 @@
-// Which leg: the index of a leg in the PLC blocks (leg 0 left, leg 1 right in
-// a bilateral loop; a one-leg loop drives leg 0) and its name in scenarios,
-// reports and learned profiles.
+// The robot's shape, in one place: how many legs the PLC blocks carry, the
+// joints and ropes of one leg, and which leg is which. Nothing else spells
+// these counts as literals.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <cstdint>
 #include <string>
@@ -9,6 +11,20 @@
 
 namespace rlc {
 
+inline constexpr int kMaxLegs = 2;       ///< legs per data block (leg 0 left, leg 1 right)
+inline constexpr int kJointsPerLeg = 2;  ///< [hip, knee]
+inline constexpr int kRopesPerLeg = 6;   ///< ropes (drive units) per leg
+
+/// One value per joint of a leg, [hip, knee].
+template <typename Scalar>
+using JointVector = Eigen::Matrix<Scalar, kJointsPerLeg, 1>;
+
+/// One value per rope of a leg, in the rope order of cable/rope_geometry.hpp.
+template <typename Scalar>
+using RopeVector = Eigen::Matrix<Scalar, kRopesPerLeg, 1>;
+
+/// Which leg: its index in the PLC blocks (a one-leg loop drives leg 0) and
+/// its name in scenarios, reports and learned profiles.
 enum class LegSide : std::uint8_t {
   kLeft = 0,   ///< leg 0 of the blocks
   kRight = 1,  ///< leg 1 of the blocks
