@@ -106,7 +106,8 @@ LegCycles run(const Scenario& sc, Make&& make, std::vector<std::array<double, 4>
 int run_example(int argc, char** argv) {
   examples::Cli cli("bilateral", "both legs: RLC vs PD on one loop, one PLC block, 12 ropes");
   auto& app = cli.app();
-  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false,
+                                             examples::ScenarioLegs::kTwo);
   int cycles_flag = 0;
   std::string out_flag;
   const auto* cycles_opt = app.add_option("--cycles", cycles_flag,
@@ -118,17 +119,10 @@ int run_example(int argc, char** argv) {
 
   examples::ScenarioChoice choice = scenario_options.load();
   Scenario& sc = choice.scenario;
-  if (choice.source == "builtin") {
-    sc = Scenario::builtin_bilateral();
-    sc.simulation.output_dir = "out/bilateral";
-  }
+  if (choice.source == "builtin") sc.simulation.output_dir = "out/bilateral";
   examples::override_from(cycles_opt, cycles_flag, sc.simulation.cycles);
   examples::override_from(out_opt, out_flag, sc.simulation.output_dir);
   if (scenario_options.validate_only()) return examples::print_resolved(sc);
-  if (!sc.is_bilateral())
-    throw examples::UsageError{"'" + choice.source +
-                               "' is not a bilateral scenario: it needs [patient.left] and "
-                               "[patient.right] (see examples/scenarios/bilateral.toml)"};
   sc.validate();
   const std::string out_dir = sc.simulation.output_dir;
   examples::prepare_output_dir(out_dir);

@@ -19,7 +19,8 @@ namespace {
 int run(int argc, char** argv) {
   rlc::examples::Cli cli("gait_trajectory", "one gait cycle of a scenario, written to gait.csv");
   auto& app = cli.app();
-  rlc::examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  rlc::examples::ScenarioOptions scenario_options(app, /*with_preset=*/false,
+                                                  rlc::examples::ScenarioLegs::kEither);
   std::string out_flag;
   std::int64_t samples = 300;
   const auto* out_opt =

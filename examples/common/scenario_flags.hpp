@@ -19,10 +19,16 @@ struct ScenarioChoice {
   std::string preset;  ///< "default", "paper", or "scenario" (a file's own gains)
 };
 
+/// The legs a tool runs: one ([patient]), two ([patient.left] and
+/// [patient.right]) or either (the gait alone). A scenario the tool cannot
+/// honour is refused (exit 2), never run in part.
+enum class ScenarioLegs { kOne, kTwo, kEither };
+
 /// --scenario, --validate and (with_preset) --preset on `app`.
 class ScenarioOptions {
  public:
-  ScenarioOptions(CLI::App& app, bool with_preset) {
+  ScenarioOptions(CLI::App& app, bool with_preset, ScenarioLegs legs = ScenarioLegs::kOne)
+      : legs_(legs) {
     file_opt_ = app.add_option("--scenario", file_,
                                "scenario file (TOML, e.g. examples/scenarios/default.toml); "
                                "the other flags override its values");
@@ -40,7 +46,17 @@ class ScenarioOptions {
     const bool from_file = file_opt_->count() > 0;
     ScenarioChoice c;
     c.source = from_file ? file_ : "builtin";
-    c.scenario = from_file ? load_scenario(c.source) : Scenario::builtin_default();
+    c.scenario = from_file                     ? load_scenario(c.source)
+                 : legs_ == ScenarioLegs::kTwo ? Scenario::builtin_bilateral()
+                                               : Scenario::builtin_default();
+    if (legs_ == ScenarioLegs::kOne && c.scenario.is_bilateral())
+      throw UsageError{"'" + c.source +
+                       "' is a two-leg scenario ([patient.left] and [patient.right]); this tool "
+                       "runs one leg: give a one-leg scenario (both legs: bilateral)"};
+    if (legs_ == ScenarioLegs::kTwo && !c.scenario.is_bilateral())
+      throw UsageError{"'" + c.source +
+                       "' is not a bilateral scenario: it needs [patient.left] and "
+                       "[patient.right] (see examples/scenarios/bilateral.toml)"};
     c.preset = from_file ? "scenario" : "default";
     if (preset_opt_ && preset_opt_->count() > 0) {
       c.preset = preset_;
@@ -52,6 +68,7 @@ class ScenarioOptions {
 
  private:
   std::string file_, preset_;
+  ScenarioLegs legs_;
   bool validate_ = false;
   CLI::Option* file_opt_ = nullptr;
   CLI::Option* preset_opt_ = nullptr;

@@ -110,6 +110,12 @@ rlc_cli_scenario(ten_ms "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearnin
 rlc_cli_case(plc_loop.late_window_under_a_period 2 "--max-late-s = 0.0030000000000000001: is shorter than one period \\(simulation.dt_s = 0.01 s\\)" - plc_loop --scenario ${cli_dir}/ten_ms.toml)
 rlc_cli_case(plc_loop.late_window_under_a_period_given 2 "--max-late-s = 0.0050000000000000001: is shorter than one period" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.005)
 rlc_cli_case(plc_loop.late_window_one_period_starts 0 "done" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.01 --cycles 1)
+# A tool never runs part of a scenario: the one-leg tools refuse two legs.
+foreach(exe paper_reproduction patient_sweep rope_tensions plc_loop mujoco_plant virtual_s7_1200)
+  rlc_cli_case(${exe}.two_legs_refused 2 "bilateral.toml' is a two-leg scenario .*this tool runs one leg" - ${exe} --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml)
+endforeach()
+# The gait is the two legs' one gait: gait_trajectory takes either.
+rlc_cli_case(gait_trajectory.two_legs_one_gait 0 "^format_version = 1" - gait_trajectory --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml --validate)
 rlc_cli_case(plc_loop.scenario_same_db 2 "same_db.toml:[0-9]+:[0-9]+: transport.s7.feedback_db" - plc_loop --scenario ${cli_dir}/same_db.toml)
 rlc_cli_case(gait_trajectory.scenario_speed 2 "speed_1e-9.toml:[0-9]+:[0-9]+: trajectory.speed_factor" ${o}/n gait_trajectory --scenario ${cli_dir}/speed_1e-9.toml --out ${o}/n)
 
