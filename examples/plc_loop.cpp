@@ -30,6 +30,7 @@
 #include <rlc/scenario/session.hpp>
 #include <rlc/scenario/toml.hpp>
 #include <rlc/session/session.hpp>
+#include <rlc/transport/s7/s7_transport.hpp>
 
 #include "common/cli.hpp"
 #include "common/main.hpp"

@@ -35,7 +35,7 @@
 #include "rlc/sim/closed_loop.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 #include "rlc/trajectory/presets.hpp"
-#include "rlc/transport/s7/s7_transport.hpp"
+#include "rlc/transport/s7/s7_config.hpp"
 
 #include <Eigen/Core>
 

@@ -13,24 +13,24 @@ using TransportClock = std::chrono::steady_clock;
 using Deadline = TransportClock::time_point;
 
 /// Result of a transport call (connect, read, write) or of a protocol reply
-/// parser. The names are transport-neutral; the S7 mapping of each code is
-/// in docs/s7-data-blocks.md. The numeric values are stable (they are
-/// recorded as FaultRecord::detail): new codes are appended.
+/// parser, in the transport's neutral terms (an S7 link maps its codes in
+/// transport/s7/s7_protocol.hpp, map_item_return_code). The numeric values
+/// are stable (they are recorded as FaultRecord::detail): new codes are appended.
 enum class TransportStatus : std::uint8_t {
   kOk = 0,
   kTimeout,             ///< deadline passed before the exchange completed (connect: no answer)
   kDisconnected,        ///< not connected, or the peer closed/reset the link (also during connect)
   kConnectionRefused,   ///< TCP connect refused: the host is up, nothing listens on the port
-  kConnectionRejected,  ///< TCP up, the peer refused the session (S7: COTP DR/ER, rack/slot/TSAP)
+  kConnectionRejected,  ///< TCP up, the peer refused the session (wrong station or address)
   kProtocolError,       ///< malformed or unexpected reply on an established link
-  kPeerError,           ///< job refused as a whole (S7: non-zero error class/code)
-  kNoSuchObject,        ///< the addressed object does not exist (S7 item code 0x0A: no such DB)
-  kAddressError,        ///< address out of range (S7 item code 0x05: past the DB end)
-  kAccessDenied,        ///< access denied (S7 item code 0x03: PUT/GET not permitted)
-  kTypeNotSupported,    ///< transport size not supported (S7 item code 0x06)
-  kDataTypeMismatch,    ///< data type / size inconsistent (S7 item code 0x07)
-  kHardwareFault,       ///< hardware fault (S7 item code 0x01)
-  kItemError,           ///< any other item return code (see S7Client::last_reply_error())
+  kPeerError,           ///< job refused as a whole (the peer reported an error)
+  kNoSuchObject,        ///< the addressed object (block) does not exist
+  kAddressError,        ///< address out of range (past the block's end)
+  kAccessDenied,        ///< access denied (remote access not permitted by the PLC)
+  kTypeNotSupported,    ///< the requested data type is not supported
+  kDataTypeMismatch,    ///< data type / size inconsistent
+  kHardwareFault,       ///< the peer reports a hardware fault
+  kItemError,           ///< any other per-item error the peer reports
   kInvalidArgument,   ///< the caller's request cannot be sent (empty range, beyond 24-bit address)
   kBadBlock,          ///< the block failed to encode/decode (see the CodecStatus)
   kIncomplete,        ///< parsers only: more bytes are needed (never returned by a client call)

@@ -22,6 +22,7 @@
 #pragma once
 
 #include "rlc/core/validation.hpp"
+#include "rlc/transport/s7/s7_config.hpp"
 #include "rlc/transport/s7/s7_protocol.hpp"
 #include "rlc/transport/status.hpp"
 
@@ -64,21 +65,6 @@ namespace rlc {
       return TransportStatus::kDisconnected;
   }
 }
-
-/// Connection parameters of an S7Client.
-struct S7ClientConfig {
-  std::string host{"127.0.0.1"};  ///< IPv4 address or host name (resolved once, at construction)
-  std::uint16_t port{102};        ///< ISO-on-TCP port
-  s7::ConnectionType connection_type{s7::ConnectionType::kPG};
-  int rack{0};                                      ///< 0..7 (S7-1200/1500: 0)
-  int slot{1};                                      ///< 0..31 (S7-1200/1500: 1; S7-300: 2)
-  std::uint16_t local_tsap{0x0100};                 ///< calling TSAP
-  std::uint16_t requested_pdu{480};                 ///< PDU length asked for in Setup Communication
-  std::chrono::milliseconds connect_timeout{3000};  ///< used by connect() without a deadline
-  std::chrono::milliseconds stale_reply_timeout{1000};  ///< wait for a timed-out job's reply
-  bool auto_reconnect{true};  ///< reconnect on the next call after the link dropped
-  std::chrono::milliseconds reconnect_interval{200};  ///< min. time between automatic attempts
-};
 
 /// Counters for diagnostics and tests.
 struct S7ClientStats {

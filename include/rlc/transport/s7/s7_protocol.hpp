@@ -55,7 +55,12 @@ struct ReplyError {
   std::uint8_t item_return_code{0xFF};  ///< data item return code (0xFF = success)
 };
 
-/// Maps a Read/Write Var item return code to a status (0xFF = kOk).
+/// Maps a Read/Write Var item return code to a status (0xFF = kOk): 0x0A no
+/// such DB, 0x05 past the DB's end, 0x03 PUT/GET not permitted, 0x06 transport
+/// size not supported, 0x07 data type inconsistent, 0x01 hardware fault; any
+/// other code is kItemError (S7Client::last_reply_error() keeps it). COTP
+/// DR/ER (rack, slot or TSAP refused) is kConnectionRejected, a non-zero error
+/// class/code of the job kPeerError.
 constexpr TransportStatus map_item_return_code(std::uint8_t rc) noexcept {
   switch (rc) {
     case 0xFF:

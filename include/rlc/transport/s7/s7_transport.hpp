@@ -7,24 +7,12 @@
 #include "rlc/transport/plc_transport.hpp"
 #include "rlc/transport/s7/data_block_codec.hpp"
 #include "rlc/transport/s7/s7_client.hpp"
+#include "rlc/transport/s7/s7_config.hpp"
 #include "rlc/transport/status.hpp"
 
 #include <cstdint>
 
 namespace rlc {
-
-struct S7TransportConfig {
-  S7ClientConfig client{};
-  std::uint16_t command_db{100};     ///< DB holding the command block
-  std::uint32_t command_offset{0};   ///< byte offset of the block inside it (even)
-  std::uint16_t feedback_db{101};    ///< DB holding the feedback block
-  std::uint32_t feedback_offset{0};  ///< byte offset of the block inside it (even)
-  /// read_feedback reads again, until its deadline, while the block does not
-  /// echo the last command written: for a PLC that answers within the period
-  /// but not always before the next read. The last good block is returned
-  /// when the deadline comes first (the loop then sees the lag).
-  bool await_echo{false};
-};
 
 class S7Transport {
  public:
