@@ -62,11 +62,10 @@ LegCycles run(const Scenario& sc, Make&& make, std::vector<std::array<double, 4>
   Controller left = make(gait), right = make(gait);
   const BoundedTensionSolver<double> solver_l(leg[0].tension_limits()),
       solver_r(leg[1].tension_limits());
-  BilateralLoopConfig<double> cfg;
-  static_cast<ControlLoopConfig<double>&>(cfg) = sc.control_loop_config();
+  ControlLoopConfig<double> cfg = sc.control_loop_config();
   cfg.right_phase_offset = offset;
-  BilateralControlLoop<Controller, Controller, BoundedTensionSolver<double>, Plc> loop(
-      left, right, {solver_l, solver_r}, plc, {leg[0].rope_geometry(), leg[1].rope_geometry()},
+  BilateralControlLoop<Controller, BoundedTensionSolver<double>, Plc> loop(
+      {left, right}, {solver_l, solver_r}, plc, {leg[0].rope_geometry(), leg[1].rope_geometry()},
       cfg);
 
   LegCycles rms;

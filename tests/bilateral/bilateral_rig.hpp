@@ -38,7 +38,7 @@ struct RigLeg {
 
 template <typename Controller, typename Supervisor = SimulationOnlyNoSupervisor>
 struct BilateralRig {
-  using Loop = BilateralControlLoop<Controller, Controller, Solver, TwoLegPlc, Supervisor>;
+  using Loop = BilateralControlLoop<Controller, Solver, TwoLegPlc, Supervisor>;
 
   static SimulatedPlcConfig<double> plc_config(const Gait& g, const RigLeg& l, double phase) {
     SimulatedPlcConfig<double> c;
@@ -70,10 +70,10 @@ struct BilateralRig {
             plc_config(gait, right, offset), PeriodicStepDisturbance<double>{}) {
     plc.left().set_disturbance_scale(left.disturbance_scale);
     plc.right().set_disturbance_scale(right.disturbance_scale);
-    BilateralLoopConfig<double> cfg;
+    ControlLoopConfig<double> cfg;
     cfg.right_phase_offset = offset;
-    loop = std::make_unique<Loop>(left_controller, right_controller,
-                                  LegPair<const Solver>{left_solver, right_solver}, plc, geometry,
+    loop = std::make_unique<Loop>(typename Loop::Controllers{left_controller, right_controller},
+                                  typename Loop::Solvers{left_solver, right_solver}, plc, geometry,
                                   cfg, supervisors(gait));
   }
 

@@ -1,4 +1,4 @@
-// Both legs on one loop, one PLC block, twelve ropes (loop/bilateral_loop.hpp,
+// Both legs on one loop, one PLC block, twelve ropes (loop/control_loop.hpp with two legs,
 // virtual_plc/bilateral_simulated_plc.hpp, the bilateral scenario).
 //
 // Oracles: the one-leg ControlLoop (the left leg of a bilateral loop is that
@@ -183,8 +183,8 @@ void fault_on_one_leg_stops_both() {
     EXPECT_EQ(rig.loop->command().tension_n[0][i], t_min);
     EXPECT_EQ(rig.loop->command().tension_n[1][i], t_min);
   }
-  const auto& faulty = FaultyLeg == 0 ? rig.loop->left() : rig.loop->right();
-  const auto& calm = FaultyLeg == 0 ? rig.loop->right() : rig.loop->left();
+  const auto& faulty = rig.loop->leg(FaultyLeg);
+  const auto& calm = rig.loop->leg(1 - FaultyLeg);
   EXPECT_EQ(faulty.supervisor().fault().reason, FaultReason::kSensorJump)
       << faulty.supervisor().fault().message();
   EXPECT_EQ(calm.supervisor().fault().reason, FaultReason::kOtherLegFault);
@@ -330,24 +330,24 @@ TEST(Bilateral, BadSettingsNameTheLegAndTheField) {
   std::array<RopeGeometry<double, 6>, 2> geo{
       winter_rope_geometry(LegParameters<double>::default_scenario()),
       winter_rope_geometry(LegParameters<double>::default_scenario())};
-  using Loop = BilateralControlLoop<Rlc, Rlc, test::Solver, test::TwoLegPlc>;
+  using Loop = BilateralControlLoop<Rlc, test::Solver, test::TwoLegPlc>;
   for (const double bad : {1.0, -1e-9, std::numeric_limits<double>::quiet_NaN()}) {
-    BilateralLoopConfig<double> cfg;
+    ControlLoopConfig<double> cfg;
     cfg.right_phase_offset = bad;
     EXPECT_NE(message([&] {
-                (void)Loop(l, r, {s, s}, plc, geo, cfg);
+                (void)Loop({l, r}, {s, s}, plc, geo, cfg);
               }).find("bilateral.right_phase_offset"),
               std::string::npos)
         << bad;
   }
   auto bad_geo = geo;
   bad_geo[1].ropes[2].anchor_m.x() = std::numeric_limits<double>::infinity();
-  const std::string g = message([&] { (void)Loop(l, r, {s, s}, plc, bad_geo); });
+  const std::string g = message([&] { (void)Loop({l, r}, {s, s}, plc, bad_geo); });
   EXPECT_NE(g.find("bilateral.right.rope_geometry.ropes[2]"), std::string::npos) << g;
   // Two gait clocks would drift apart: both legs must share ω.
   const test::Gait other_gait({gait.joint(0), gait.joint(1)}, 2.0);
   Rlc slow(other_gait, presets::tuned_default<double>());
-  const std::string w = message([&] { (void)Loop(l, slow, {s, s}, plc, geo); });
+  const std::string w = message([&] { (void)Loop({l, slow}, {s, s}, plc, geo); });
   EXPECT_NE(w.find("bilateral.right.trajectory.omega_rad_s"), std::string::npos) << w;
 }
 

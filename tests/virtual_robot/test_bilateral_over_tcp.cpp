@@ -49,10 +49,10 @@ TEST(VirtualRobot, BothLegsOverTcpAgreeWithTheInProcessPlcBitForBit) {
   S7Transport s7(tc);
   ASSERT_EQ(s7.connect(TransportClock::now() + 3s), TransportStatus::kOk);
   BilateralRig<Rlc, Supervised> parts;  // gait, controllers, solvers, geometry (its PLC unused)
-  BilateralLoopConfig<double> cfg;
+  ControlLoopConfig<double> cfg;
   cfg.max_sequence_lag = 1;  // a poll that runs into its deadline sees a lag of 1
-  BilateralControlLoop<Rlc, Rlc, test::Solver, S7Transport, Supervised> loop(
-      parts.left_controller, parts.right_controller, {parts.left_solver, parts.right_solver}, s7,
+  BilateralControlLoop<Rlc, test::Solver, S7Transport, Supervised> loop(
+      {parts.left_controller, parts.right_controller}, {parts.left_solver, parts.right_solver}, s7,
       parts.geometry, cfg, BilateralRig<Rlc, Supervised>::supervisors(parts.gait));
 
   const auto give_up = SteadyClock::now() + 60s;

@@ -45,6 +45,9 @@ enum class LegSide : std::uint8_t {
   return static_cast<int>(s);
 }
 
+inline constexpr int kLeftLeg = leg_index(LegSide::kLeft);    ///< leg 0 of the blocks
+inline constexpr int kRightLeg = leg_index(LegSide::kRight);  ///< leg 1
+
 /// The other leg.
 [[nodiscard]] constexpr LegSide other(LegSide s) noexcept {
   return s == LegSide::kLeft ? LegSide::kRight : LegSide::kLeft;

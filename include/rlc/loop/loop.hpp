@@ -1,10 +1,9 @@
 // Loop component: ControlLoop (feedback → controller → bounded tensions →
-// command, one step() per control period), BilateralControlLoop (both legs on
-// one block), the per-leg LegChannel they share, the supervisor hook they
-// call, and timing statistics. The fixed-rate runner lives in rlc/runtime/
+// command, one step() per control period, for one leg or both on one block),
+// the per-leg LegChannel, the supervisor hook it calls and the gait clock.
+// The fixed-rate runner lives in rlc/runtime/
 #pragma once
 
-#include "rlc/loop/bilateral_loop.hpp"
 #include "rlc/loop/control_loop.hpp"
 #include "rlc/loop/leg_channel.hpp"
 #include "rlc/loop/loop_clock.hpp"

@@ -10,7 +10,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -29,8 +31,8 @@ enum class LoopStatus : std::uint8_t {
   /// for the next period (LoopReport::clock_status). Not reachable with a
   /// validated dt before 2^53 gait cycles.
   kClockFault,
-  /// Bilateral loop: the other leg failed this period, so this leg gets the
-  /// safe output too (BilateralReport::failed_leg says which one).
+  /// Two legs: the other leg failed this period, so this leg gets the safe
+  /// output too (LegsReport::failed_leg says which one).
   kOtherLegFault,
 };
 
@@ -103,6 +105,17 @@ struct LoopReport {
   Duration round_trip() const noexcept { return read_time + write_time; }
   /// The loop's own work: step − read − write.
   Duration compute_time() const noexcept { return step_time - read_time - write_time; }
+};
+
+/// One period of every leg of a loop: a LoopReport per leg (each with its own
+/// phase, cycle, feedback, torques and tensions) and the period's outcome.
+template <typename Scalar, int Legs>
+struct LegsReport {
+  std::array<LoopReport<Scalar>, std::size_t(Legs)> leg{};
+  LoopStatus status{LoopStatus::kOk};  ///< the first failure, in leg order
+  bool safe_output{false};             ///< every leg got the safe output
+  int failed_leg{-1};                  ///< the leg whose failure made all safe (−1: none)
+  std::chrono::nanoseconds step_time{0};
 };
 
 }  // namespace rlc

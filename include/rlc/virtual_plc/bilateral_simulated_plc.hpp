@@ -1,7 +1,7 @@
 // BilateralSimulatedPlc: the stand-in S7 PLC for both legs — two SimulatedPlc
 // legs (each its own leg model, rope geometry, disturbance and true gait phase)
 // behind one command block and one feedback block, both through their bytes.
-// Leg 0 of the blocks is the left leg, leg 1 the right (bilateral_loop.hpp).
+// Leg 0 of the blocks is the left leg, leg 1 the right (loop/control_loop.hpp).
 //
 // write_command encodes the two-leg block, decodes it as the PLC and hands
 // each leg its part (tensions of its leg, its enable bit, the common mode,
