@@ -1,7 +1,8 @@
 // TherapySession: the composition root of everything that runs on the robot —
 // controller on a soft-start reference, bounded tension solver, ControlLoop,
 // LoopSafetySupervisor, operator mailbox, status snapshot, learned profile and
-// session log — and the owner of their lifecycle (states: session_state.hpp).
+// session log — and the owner of their lifecycle: one transition table
+// (state_machine.hpp) that every change of stage goes through (fire()).
 //
 // Always supervised: the loop's supervisor is a LoopSafetySupervisor built from
 // the SupervisorConfig passed in (a scenario's [safety] table,
@@ -52,6 +53,7 @@
 #include "rlc/session/session_log.hpp"
 #include "rlc/session/session_state.hpp"
 #include "rlc/session/spsc_ring.hpp"
+#include "rlc/session/state_machine.hpp"
 
 #include <Eigen/Core>
 
@@ -262,7 +264,7 @@ class TherapySession {
       out.loop = loop_.step();
     }
     finish_period(out.loop);
-    out.state = state_;
+    out.state = state();
     return out;
   }
 
@@ -306,12 +308,12 @@ class TherapySession {
   /// disarmed, so a clean session never leaves it to trip).
   bool finished() const noexcept {
     const bool ended =
-        state_ == SessionState::kDone || (state_ == SessionState::kFault && config_.stop_on_fault);
+        stage_ == SessionStage::kDone || (stage_ == SessionStage::kFault && config_.stop_on_fault);
     return ended && idle_written_;
   }
   /// Idle, and the last command written had mode idle: nothing moves (a run
   /// that was stopped before the PLC answered may end here).
-  bool at_rest() const noexcept { return state_ == SessionState::kIdle && idle_written_; }
+  bool at_rest() const noexcept { return stage_ == SessionStage::kIdle && idle_written_; }
 
   // --- operator thread ---------------------------------------------------------
 
@@ -370,7 +372,9 @@ class TherapySession {
 
   // --- inspection (same thread as step(), or after it stopped) ---------------
 
-  SessionState state() const noexcept { return state_; }
+  SessionState state() const noexcept { return public_state(stage_); }
+  /// The state machine's stage (state_machine.hpp): finer than state().
+  SessionStage stage() const noexcept { return stage_; }
   Controller& controller() noexcept { return controller_; }
   const Controller& controller() const noexcept { return controller_; }
   const Loop& loop() const noexcept { return loop_; }
@@ -439,31 +443,15 @@ class TherapySession {
 
   CommandStatus apply(const OperatorCommand& c) noexcept {
     using K = OperatorCommandKind;
-    const bool running = state_ != SessionState::kDone && state_ != SessionState::kFault;
+    const bool running = stage_ != SessionStage::kDone && stage_ != SessionStage::kFault;
+    const auto answer = [](bool fired) {
+      return fired ? CommandStatus::kOk : CommandStatus::kWrongState;
+    };
     switch (c.kind) {
       case K::kStart:
-        if (state_ == SessionState::kIdle) {
-          state_ = SessionState::kSoftStart;
-          ramp_started_ = false;
-          return CommandStatus::kOk;
-        }
-        if (state_ == SessionState::kSoftStop) {
-          (void)transition_.start();
-          state_ = SessionState::kSoftStart;
-          return CommandStatus::kOk;
-        }
-        return CommandStatus::kWrongState;
+        return answer(fire(SessionEvent::kStart));
       case K::kSoftStop:
-        if (state_ == SessionState::kSoftStart && !ramp_started_) {
-          state_ = SessionState::kIdle;  // nothing has moved yet
-          return CommandStatus::kOk;
-        }
-        if (state_ == SessionState::kSoftStart || state_ == SessionState::kTraining) {
-          (void)transition_.stop();
-          state_ = SessionState::kSoftStop;
-          return CommandStatus::kOk;
-        }
-        return CommandStatus::kWrongState;
+        return answer(fire(SessionEvent::kSoftStop));
       case K::kSetSpeed:
         if (!running) return CommandStatus::kWrongState;
         return loop_.set_target_speed(Scalar(c.value)) == ClockStatus::kOk
@@ -481,22 +469,67 @@ class TherapySession {
         learning_allowed_ = c.kind == K::kResumeLearning;
         return CommandStatus::kOk;
       case K::kResetFault:
-        if (state_ != SessionState::kFault) return CommandStatus::kWrongState;
+        return answer(fire(SessionEvent::kResetFault));
+      case K::kEmergencyStop:
+        (void)fire(SessionEvent::kEmergencyStop);  // from every stage
+        return CommandStatus::kOk;
+    }
+    return CommandStatus::kInvalidValue;
+  }
+
+  /// Fires `e` (state_machine.hpp): the stage moves and the session performs
+  /// the transition's action. False, nothing changed, when `e` has no
+  /// transition in this stage.
+  bool fire(SessionEvent e) noexcept { return fire(e, double(loop_.clock().elapsed_s())); }
+  bool fire(SessionEvent e, double time_s) noexcept {
+    const SessionTransition* t = find_transition(stage_, e);
+    if (!t) return false;
+    stage_ = t->to;
+    perform(t->action, time_s);
+    return true;
+  }
+
+  void perform(SessionAction a, double time_s) noexcept {
+    switch (a) {
+      case SessionAction::kAwaitPlc:
+      case SessionAction::kCancel:
+      case SessionAction::kTrain:
+        return;  // the stage says it all (prepare_period, sync_controller)
+      case SessionAction::kBeginRamp: {
+        const Vector measured = loop_.feedback().leg[0].joint_angle_rad;
+        if (measured.allFinite()) rest_ = measured;
+        (void)transition_.start();
+        return;
+      }
+      case SessionAction::kRampDown:
+        (void)transition_.stop();
+        return;
+      case SessionAction::kRampUp:
+        (void)transition_.start();
+        return;
+      case SessionAction::kFinish:
+        loop_.supervisor().set_hold(true);
+        profile_pending_ = true;
+        return;
+      case SessionAction::kEmergencyStop:
+        (void)loop_.supervisor().trip();
+        enter_fault(time_s);
+        return;
+      case SessionAction::kEnterFault:
+        enter_fault(time_s);
+        return;
+      case SessionAction::kTripAgain:
+        (void)loop_.supervisor().trip();
+        return;
+      case SessionAction::kReset:
         loop_.supervisor().reset();
         // The PLC's latched faults too: mode fault reset until it has taken it over.
         loop_.supervisor().expect_plc_reset(
             static_cast<std::int32_t>(static_cast<std::uint32_t>(loop_.command().sequence) + 1u));
         resetting_plc_ = true;
         transition_.set_resting();
-        ramp_started_ = false;
-        state_ = SessionState::kIdle;
-        return CommandStatus::kOk;
-      case K::kEmergencyStop:
-        (void)loop_.supervisor().trip();
-        if (state_ != SessionState::kFault) enter_fault(double(loop_.clock().elapsed_s()));
-        return CommandStatus::kOk;
+        return;
     }
-    return CommandStatus::kInvalidValue;
   }
 
   // Before the loop runs: hold, the start of a ramp, guidance and learning.
@@ -506,17 +539,13 @@ class TherapySession {
     if (resetting_plc_ && !loop_.supervisor().plc_reset_pending()) resetting_plc_ = false;
     // Soft start: torque is asked for once the PLC has echoed this session's
     // commands and is ready; the ramp begins when it executes torque.
-    const bool may_torque = state_ == SessionState::kSoftStart && loop_.supervisor().echo_seen() &&
+    const bool may_torque = state() == SessionState::kSoftStart && loop_.supervisor().echo_seen() &&
                             plc_ready_ && !resetting_plc_;
-    if (state_ == SessionState::kSoftStart && !ramp_started_ && may_torque &&
-        fb.mode == PlcMode::kTorque && (fb.status_word & plc_status::kTorqueActive) != 0) {
-      const Vector measured = fb.leg[0].joint_angle_rad;
-      if (measured.allFinite()) rest_ = measured;
-      (void)transition_.start();
-      ramp_started_ = true;
-    }
-    const bool moving = state_ == SessionState::kTraining || state_ == SessionState::kSoftStop ||
-                        (state_ == SessionState::kSoftStart && ramp_started_);
+    if (stage_ == SessionStage::kAwaitingPlc && may_torque && fb.mode == PlcMode::kTorque &&
+        (fb.status_word & plc_status::kTorqueActive) != 0)
+      (void)fire(SessionEvent::kTorqueActive);
+    const bool moving = stage_ == SessionStage::kRampingUp || stage_ == SessionStage::kTraining ||
+                        stage_ == SessionStage::kRampingDown;
     // At rest the reference is the measured posture: nothing is tracked, so a
     // leg that settles under the preload is no tracking error.
     if (!moving && fresh_feedback_ && fb.leg[0].joint_angle_rad.allFinite())
@@ -536,7 +565,7 @@ class TherapySession {
   void sync_controller() noexcept {
     if constexpr (requires { controller_.set_guidance(Scalar(0)); })
       (void)controller_.set_guidance(transition_.guidance());
-    const bool learn = state_ == SessionState::kTraining && learning_allowed_ &&
+    const bool learn = stage_ == SessionStage::kTraining && learning_allowed_ &&
                        transition_.mode() == GaitMode::kWalking && !loop_.supervisor().faulted();
     controller_.set_learning_frozen(!learn);
   }
@@ -559,18 +588,14 @@ class TherapySession {
     idle_written_ = loop_.command().mode == PlcMode::kIdle;
     fresh_feedback_ = r.read_status == TransportStatus::kOk && r.position_rad.allFinite();
     held_periods_ += r.held_last;
-    if (loop_.supervisor().faulted() && state_ != SessionState::kFault) {
-      enter_fault(double(r.time_s));
-    } else if (state_ == SessionState::kSoftStart && ramp_started_) {
+    if (loop_.supervisor().faulted()) {
+      (void)fire(SessionEvent::kFault, double(r.time_s));  // nothing in stage fault
+    } else if (stage_ == SessionStage::kRampingUp) {
       advance_ramp();
-      if (transition_.mode() == GaitMode::kWalking) state_ = SessionState::kTraining;
-    } else if (state_ == SessionState::kSoftStop) {
+      if (transition_.mode() == GaitMode::kWalking) (void)fire(SessionEvent::kOnGait);
+    } else if (stage_ == SessionStage::kRampingDown) {
       advance_ramp();
-      if (transition_.mode() == GaitMode::kResting) {
-        state_ = SessionState::kDone;
-        loop_.supervisor().set_hold(true);
-        profile_pending_ = true;
-      }
+      if (transition_.mode() == GaitMode::kResting) (void)fire(SessionEvent::kAtRest);
     }
     safe_periods_ += r.safe_output;
     min_tension_ = std::min(min_tension_, double(r.tension_n.minCoeff()));
@@ -581,9 +606,9 @@ class TherapySession {
         for (int j = 0; j < kJointsPerLeg; ++j)
           last_rms_[std::size_t(j)] = std::sqrt(rms_sum_[j] / double(rms_count_));
         ++cycles_completed_;
-        last_cycle_state_ = state_;
+        last_cycle_state_ = state();
         // Every completed training cycle: a crash loses at most one cycle of learning.
-        if (state_ == SessionState::kTraining) profile_pending_ = true;
+        if (stage_ == SessionStage::kTraining) profile_pending_ = true;
       }
       rms_sum_.setZero();
       rms_count_ = 0;
@@ -599,7 +624,6 @@ class TherapySession {
   }
 
   void enter_fault(double time_s) noexcept {
-    state_ = SessionState::kFault;
     fault_time_s_ = time_s;
     controller_.set_learning_frozen(true);
     loop_.supervisor().set_hold(true);
@@ -644,7 +668,7 @@ class TherapySession {
     }
     for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
       rec.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
-    rec.state = static_cast<std::uint8_t>(state_);
+    rec.state = static_cast<std::uint8_t>(state());
     rec.safe_output = r.safe_output;
     rec.loop_status = static_cast<std::uint8_t>(r.status);
     rec.control_status = static_cast<std::uint8_t>(r.control_status);
@@ -657,7 +681,7 @@ class TherapySession {
 
   void publish(const LoopReport<Scalar>& r) noexcept {
     SessionStatus s;
-    s.state = state_;
+    s.state = state();
     s.period = loop_.periods();
     s.cycle = loop_.clock().cycle();
     s.phase = double(loop_.clock().phase());
@@ -701,7 +725,7 @@ class TherapySession {
     s.torn_blocks = loop_.supervisor().core().torn_blocks();
     s.held_periods = held_periods_;
     s.plc_ready = plc_ready_;
-    s.awaiting_plc = state_ == SessionState::kSoftStart && !ramp_started_;
+    s.awaiting_plc = stage_ == SessionStage::kAwaitingPlc;
     s.plc_status_word = loop_.feedback().status_word;
     s.plc_fault_bits = loop_.feedback().fault_bits;
     s.command_mode = loop_.command().mode;
@@ -719,8 +743,7 @@ class TherapySession {
   Seqlock<SessionStatus> snapshot_;
   std::unique_ptr<SessionLog> log_;
 
-  SessionState state_{SessionState::kIdle};
-  bool ramp_started_{false};
+  SessionStage stage_{SessionStage::kIdle};
   bool idle_written_{false};
   bool fresh_feedback_{false};  ///< last period's block was read and passed the loop's checks
   bool resetting_plc_{false};
