@@ -1,7 +1,12 @@
 // The session's parts: the SPSC ring, the seqlock snapshot, configuration
-// errors, and the deadline accounting that latches kDeadlineMiss.
+// errors, the deadline accounting that latches kDeadlineMiss, and the
+// per-cycle metrics.
 #include "session_fixture.hpp"
 
+#include <rlc/session/cycle_metrics.hpp>
+
+#include <cmath>
+#include <limits>
 #include <thread>
 
 namespace {
@@ -232,6 +237,50 @@ TEST(SessionParts, DeadlineMissesPastTheBudgetLatchAFault) {
       EXPECT_EQ(s.supervisor().fault().reason, FaultReason::kDeadlineMiss) << window_s;
     });
   }
+}
+
+// Per-cycle RMS against the sum written out by hand: a cycle's RMS appears
+// when the next cycle's first report arrives, a report without feedback (NaN
+// θ) adds no sample, and the tension range covers every rope of every report.
+TEST(SessionParts, CycleMetricsAreTheRmsOfEachCompletedCycle) {
+  SessionCycleMetrics m;
+  LoopReport<double> r;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Cycle 0: errors (0.1, -0.2), (0.3, 0.0), and one period without feedback.
+  r.cycle = 0;
+  r.desired_position_rad << 1.0, 2.0;
+  r.tension_n.setConstant(20.0);
+  r.position_rad << 1.1, 1.8;
+  EXPECT_FALSE(m.add(r));
+  r.position_rad << 1.3, 2.0;
+  r.tension_n[4] = 95.5;
+  EXPECT_FALSE(m.add(r));
+  r.position_rad << nan, nan;
+  r.tension_n[2] = 10.25;
+  EXPECT_FALSE(m.add(r));
+  EXPECT_EQ(m.cycles_completed(), 0);
+  // Cycle 1 begins: cycle 0 is complete.
+  r.cycle = 1;
+  r.position_rad << 1.0, 2.5;
+  r.tension_n.setConstant(30.0);
+  EXPECT_TRUE(m.add(r));
+  EXPECT_EQ(m.cycles_completed(), 1);
+  EXPECT_NEAR(m.last_rms_rad()[0], std::sqrt((0.01 + 0.09) / 2), 1e-15);
+  EXPECT_NEAR(m.last_rms_rad()[1], std::sqrt((0.04 + 0.0) / 2), 1e-15);
+  EXPECT_EQ(m.min_tension_n(), 10.25);
+  EXPECT_EQ(m.max_tension_n(), 95.5);
+  // Cycle 2 begins: cycle 1 had the one sample (0, 0.5).
+  r.cycle = 2;
+  EXPECT_TRUE(m.add(r));
+  EXPECT_EQ(m.last_rms_rad()[0], 0.0);
+  EXPECT_NEAR(m.last_rms_rad()[1], 0.5, 1e-15);
+  // A cycle without any sample completes nothing.
+  r.cycle = 3;
+  r.position_rad << nan, nan;
+  EXPECT_TRUE(m.add(r));  // cycle 2 had one
+  r.cycle = 4;
+  EXPECT_FALSE(m.add(r));
+  EXPECT_EQ(m.cycles_completed(), 3);
 }
 
 }  // namespace

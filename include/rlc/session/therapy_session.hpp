@@ -49,6 +49,8 @@
 #include "rlc/loop/soft_start.hpp"
 #include "rlc/runtime/fixed_rate_runner.hpp"
 #include "rlc/safety/loop_supervisor.hpp"
+#include "rlc/session/cycle_metrics.hpp"
+#include "rlc/session/deadline_monitor.hpp"
 #include "rlc/session/seqlock.hpp"
 #include "rlc/session/session_log.hpp"
 #include "rlc/session/session_state.hpp"
@@ -76,12 +78,12 @@ namespace rlc {
 /// Session settings that are not the controller's, the loop's or the
 /// supervisor's (those come with their own configs).
 struct SessionConfig {
-  double ramp_s{4.0};          ///< soft start and soft stop duration (s), > 0
-  double guidance{1.0};        ///< guidance on the gait, [0, 1]; changes are ramped
+  double ramp_s{4.0};    ///< soft start and soft stop duration (s), > 0
+  double guidance{1.0};  ///< guidance on the gait, [0, 1]; changes are ramped
   /// Late periods in a row tolerated for up to this long (s, [0, 60]): the
   /// whole periods within it (3 at 1 kHz); one more latches kDeadlineMiss.
   double max_late_s{0.003};
-  double late_fraction{0.5};   ///< late: start > late_fraction × dt after the deadline, (0, 1]
+  double late_fraction{0.5};  ///< late: start > late_fraction × dt after the deadline, (0, 1]
   /// The write must complete within io_periods × dt of the period's deadline,
   /// the read within half of that (defaults: 0.45 dt and 0.9 dt, inside the
   /// period). Above 1 a period may overrun (counted as late): for a test PLC
@@ -117,11 +119,11 @@ struct SessionStatus {
   bool learning_frozen{true};
   bool awaiting_echo{true};  ///< no command echoed by the PLC yet: preload only
   bool profile_loaded{false};
-  std::int64_t cycles_completed{0};                    ///< gait cycles with an RMS below
+  std::int64_t cycles_completed{0};                        ///< gait cycles with an RMS below
   std::array<double, kJointsPerLeg> last_cycle_rms_rad{};  ///< RMS of θ − θ_d over the last cycle
-  SessionState last_cycle_state{SessionState::kIdle};  ///< state at the end of that cycle
-  std::array<double, kRopesPerLeg> tension_n{};        ///< written last period (N)
-  double min_tension_n{0}, max_tension_n{0};           ///< over every rope and period so far (N)
+  SessionState last_cycle_state{SessionState::kIdle};      ///< state at the end of that cycle
+  std::array<double, kRopesPerLeg> tension_n{};            ///< written last period (N)
+  double min_tension_n{0}, max_tension_n{0};  ///< over every rope and period so far (N)
   FaultReason fault_reason{FaultReason::kNone};
   int fault_index{-1}, fault_detail{0};
   double fault_value{0}, fault_limit{0};
@@ -221,7 +223,7 @@ class TherapySession {
         mailbox_(config.mailbox_capacity, "session.mailbox_capacity"),
         guidance_target_(Scalar(config.guidance)),
         dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)),
-        max_late_periods_(late_window_periods(config_.max_late_s, double(loop_config.dt_s))) {
+        deadlines_(double(loop_config.dt_s), config_.max_late_s, config_.late_fraction) {
     loop_.supervisor().set_hold(true);
     loop_.set_mode(PlcMode::kIdle);
     if constexpr (kLearns) {
@@ -390,12 +392,6 @@ class TherapySession {
     c.validate();
     return c;
   }
-  // max_late_s in whole periods of the loop's dt (under one period refused).
-  static int late_window_periods(double max_late_s, double dt_s) {
-    require_zero_or_a_period("session.max_late_s", max_late_s, "the loop's dt_s", dt_s);
-    return whole_periods(max_late_s, dt_s);
-  }
-
   // The supervisor must judge the loop's period and the bounds the loop writes
   // within (its preload is the safe output): one value each, checked here.
   static Supervisor checked_supervisor(
@@ -423,22 +419,10 @@ class TherapySession {
   }
 
   bool account_deadline(const PeriodInfo& p) noexcept {
-    bool late = double(p.latency.count()) > config_.late_fraction * double(dt_ns_);
-    max_latency_ns_ = std::max(max_latency_ns_, double(p.latency.count()));
-    std::int64_t skipped = 0;
-    if (have_deadline_ && p.deadline_ns - last_deadline_ns_ > dt_ns_)
-      skipped = (p.deadline_ns - last_deadline_ns_) / dt_ns_ - 1;
-    have_deadline_ = true;
-    last_deadline_ns_ = p.deadline_ns;
-    skipped_deadlines_ += static_cast<std::uint64_t>(skipped);
-    consecutive_late_ += static_cast<int>(std::min<std::int64_t>(skipped, 1 << 20));
-    if (late) ++consecutive_late_;
-    consecutive_late_ = std::min(consecutive_late_, 1 << 30);
-    if (late || skipped > 0) ++late_periods_;
-    if (consecutive_late_ > max_late_periods_ && !loop_.supervisor().faulted())
-      (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, consecutive_late_);
-    if (!late) consecutive_late_ = 0;
-    return late || skipped > 0;
+    const auto v = deadlines_.account(p);
+    if (v.trip && !loop_.supervisor().faulted())
+      (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, v.late_in_a_row);
+    return v.late;
   }
 
   CommandStatus apply(const OperatorCommand& c) noexcept {
@@ -598,25 +582,10 @@ class TherapySession {
       if (transition_.mode() == GaitMode::kResting) (void)fire(SessionEvent::kAtRest);
     }
     safe_periods_ += r.safe_output;
-    min_tension_ = std::min(min_tension_, double(r.tension_n.minCoeff()));
-    max_tension_ = std::max(max_tension_, double(r.tension_n.maxCoeff()));
-    // Per-cycle RMS of θ − θ_d (the reference the controller tracked).
-    if (r.cycle != rms_cycle_) {
-      if (rms_count_ > 0) {
-        for (int j = 0; j < kJointsPerLeg; ++j)
-          last_rms_[std::size_t(j)] = std::sqrt(rms_sum_[j] / double(rms_count_));
-        ++cycles_completed_;
-        last_cycle_state_ = state();
-        // Every completed training cycle: a crash loses at most one cycle of learning.
-        if (stage_ == SessionStage::kTraining) profile_pending_ = true;
-      }
-      rms_sum_.setZero();
-      rms_count_ = 0;
-      rms_cycle_ = r.cycle;
-    }
-    if (r.position_rad.allFinite()) {
-      rms_sum_ += (r.position_rad - r.desired_position_rad).template cast<double>().cwiseAbs2();
-      ++rms_count_;
+    if (metrics_.add(r)) {
+      last_cycle_state_ = state();
+      // Every completed training cycle: a crash loses at most one cycle of learning.
+      if (stage_ == SessionStage::kTraining) profile_pending_ = true;
     }
     hand_over_profile();
     if (log_) log_->push(record(r));
@@ -693,14 +662,14 @@ class TherapySession {
       s.learning_frozen = controller_.learning_frozen();
     s.awaiting_echo = !loop_.supervisor().echo_seen();
     s.profile_loaded = profile_loaded_;
-    s.cycles_completed = cycles_completed_;
-    s.last_cycle_rms_rad = last_rms_;
+    s.cycles_completed = metrics_.cycles_completed();
+    s.last_cycle_rms_rad = metrics_.last_rms_rad();
     s.last_cycle_state = last_cycle_state_;
     for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
       s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
     if (loop_.periods() > 0) {
-      s.min_tension_n = min_tension_;
-      s.max_tension_n = max_tension_;
+      s.min_tension_n = metrics_.min_tension_n();
+      s.max_tension_n = metrics_.max_tension_n();
     }
     const auto& f = loop_.supervisor().fault();
     s.fault_reason = f.reason;
@@ -710,10 +679,10 @@ class TherapySession {
     s.fault_limit = double(f.limit);
     s.fault_period = f.period;
     s.fault_time_s = fault_time_s_;
-    s.late_periods = late_periods_;
-    s.skipped_deadlines = skipped_deadlines_;
-    s.consecutive_late = consecutive_late_;
-    s.max_latency_ns = max_latency_ns_;
+    s.late_periods = deadlines_.late_periods();
+    s.skipped_deadlines = deadlines_.skipped_deadlines();
+    s.consecutive_late = deadlines_.consecutive_late();
+    s.max_latency_ns = deadlines_.max_latency_ns();
     s.last_command_id = last_command_.id;
     s.last_command = last_command_.kind;
     s.last_command_status = last_command_status_;
@@ -752,27 +721,14 @@ class TherapySession {
   bool learning_allowed_{true};
   Scalar guidance_target_;
   std::int64_t dt_ns_;
-  int max_late_periods_;  ///< config_.max_late_s in whole periods
+  DeadlineMonitor deadlines_;
   double fault_time_s_{0};
-
-  bool have_deadline_{false};
-  std::int64_t last_deadline_ns_{0};
-  std::uint64_t late_periods_{0}, skipped_deadlines_{0};
-  int consecutive_late_{0};
-  double max_latency_ns_{0};
 
   OperatorCommand last_command_{};
   CommandStatus last_command_status_{CommandStatus::kOk};
   std::uint64_t commands_handled_{0};
   std::uint64_t safe_periods_{0};
-  double min_tension_{std::numeric_limits<double>::infinity()};
-  double max_tension_{-std::numeric_limits<double>::infinity()};
-
-  std::int64_t rms_cycle_{0};
-  JointVector<double> rms_sum_{JointVector<double>::Zero()};
-  std::int64_t rms_count_{0};
-  std::array<double, kJointsPerLeg> last_rms_{};
-  std::int64_t cycles_completed_{0};
+  SessionCycleMetrics metrics_;
   SessionState last_cycle_state_{SessionState::kIdle};
 
   bool profile_loaded_{false};
