@@ -25,10 +25,11 @@ ROOMS = [
     "model",         # leg dynamics, disturbance, measurement noise
     "learning",      # learning laws, learned profiles
     "control",       # controllers
+    "reference",     # the soft start / soft stop blend onto the gait
     "cable",         # rope geometry, tension solvers
     "sim",           # integrator, leg plant, direct closed loop
     "virtual_plc",   # PLC program twin, virtual S7-1200, stand-in PLCs (sim, transport/s7)
-    "loop",          # control loop, supervisor hook, soft start
+    "loop",          # control loop, supervisor hook
     "runtime",       # fixed-rate runner (threads)
     "safety",        # supervisors
     "session",       # therapy session (composition root), when it exists

@@ -423,7 +423,8 @@ TYPED_TEST(FaultInjection, TrajectoryOutsideTheRangeOfMotionIsRefusedAtConfigura
                rlc::ConfigError);
   using Soft = rlc::SoftStartTrajectory<S, 2, Gait>;
   rlc::GaitTransition<S> tr(S(3));
-  const Soft soft(rlc::presets::paper_gait<S>(), Eigen::Matrix<S, 2, 1>(S(0), -deg<S>(3)), tr);
+  const Eigen::Matrix<S, 2, 1> hyperextended(S(0), -deg<S>(3));
+  const Soft soft(rlc::presets::paper_gait<S>(), hyperextended, tr);
   rlc::RepetitiveLearningController<S, 2, Soft> cs(soft, rlc::presets::tuned_default<S>());
   try {
     rlc::LoopSafetySupervisor sup(cs.trajectory(), rlc::presets::leg_supervisor<S>());

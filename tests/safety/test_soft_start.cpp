@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 
 namespace {
 
@@ -26,6 +27,14 @@ using Soft = rlc::SoftStartTrajectory<S, 2, Gait<S>>;
 
 static_assert(rlc::PhaseTrajectory<Soft<double>, double, 2>);
 static_assert(rlc::PhaseTrajectory<Soft<float>, float, 2>);
+// The wrapper reads the posture and the transition through pointers: a
+// temporary (which would dangle) does not compile.
+static_assert(std::is_constructible_v<Soft<double>, const Gait<double>&, const Eigen::Vector2d&,
+                                      const rlc::GaitTransition<double>&>);
+static_assert(!std::is_constructible_v<Soft<double>, const Gait<double>&, Eigen::Vector2d&&,
+                                       const rlc::GaitTransition<double>&>);
+static_assert(!std::is_constructible_v<Soft<double>, const Gait<double>&, const Eigen::Vector2d&,
+                                       rlc::GaitTransition<double>&&>);
 
 TYPED_TEST(SoftStartTyped, SmoothStepClosedFormAndDerivatives) {
   using S = TypeParam;
@@ -187,15 +196,16 @@ TYPED_TEST(SoftStartTyped, EndPointsAreTheRestPostureAndTheGaitExactly) {
     EXPECT_TRUE((p.acceleration - g.acceleration).norm() <= eps * (1 + g.acceleration.norm()));
   }
   EXPECT_EQ(ref.omega_rad_s(), gait.omega_rad_s());
-  EXPECT_THROW(Soft<S>(gait, Eigen::Matrix<S, 2, 1>(std::numeric_limits<S>::quiet_NaN(), S(0)), tr),
-               rlc::ConfigError);
+  const Eigen::Matrix<S, 2, 1> nan_rest(std::numeric_limits<S>::quiet_NaN(), S(0));
+  EXPECT_THROW(Soft<S>(gait, nan_rest, tr), rlc::ConfigError);
 }
 
 TYPED_TEST(SoftStartTyped, SyncRampsGuidanceAndFreezesLearningOffTheGait) {
   using S = TypeParam;
   const auto gait = rlc::presets::paper_gait<S>();
   rlc::GaitTransition<S> tr(S(1), S(0.8));
-  const Soft<S> ref(gait, Eigen::Matrix<S, 2, 1>(S(0), S(0.1)), tr);
+  const Eigen::Matrix<S, 2, 1> rest(S(0), S(0.1));
+  const Soft<S> ref(gait, rest, tr);
   rlc::RepetitiveLearningController<S, 2, Soft<S>> c(ref, rlc::presets::tuned_default<S>());
   tr.sync(c);
   EXPECT_EQ(c.guidance(), S(0));

@@ -141,7 +141,7 @@ TEST(SessionParts, BadSessionSettingsNameTheField) {
 TEST(SessionParts, SupervisorMustAgreeWithTheSolverAndTheLoop) {
   const Scenario sc = test::session_scenario();
   Plc plc(simulated_plc_config(sc), sc.disturbance_model());
-  using Trajectory = SessionTrajectory<double, 2, ScenarioGait>;
+  using Trajectory = SoftStartTrajectory<double, 2, ScenarioGait>;
   using Controller = RepetitiveLearningController<double, 2, Trajectory>;
   using Session = TherapySession<ScenarioGait, Controller, BoundedTensionSolver<double>, Plc>;
   const auto build = [&](const SupervisorConfig<double, 2, 6>& sup) {

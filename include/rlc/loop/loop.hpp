@@ -8,5 +8,4 @@
 #include "rlc/loop/leg_channel.hpp"
 #include "rlc/loop/loop_clock.hpp"
 #include "rlc/loop/loop_report.hpp"
-#include "rlc/loop/soft_start.hpp"
 #include "rlc/loop/supervisor_hook.hpp"

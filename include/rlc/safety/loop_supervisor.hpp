@@ -33,8 +33,8 @@
 // the constructor, on the trajectory passed to it (the controller's).
 #pragma once
 
-#include "rlc/loop/soft_start.hpp"
 #include "rlc/loop/supervisor_hook.hpp"
+#include "rlc/reference/soft_start.hpp"
 #include "rlc/safety/safety_supervisor.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 #include "rlc/transport/data_blocks.hpp"

@@ -54,7 +54,7 @@ template <typename Transport, typename F>
 auto with_session(const Scenario& sc, Transport& transport, const SessionConfig& config, F&& f) {
   sc.validate();
   const auto gait = sc.joint_trajectory();
-  using Trajectory = SessionTrajectory<double, 2, ScenarioGait>;
+  using Trajectory = SoftStartTrajectory<double, 2, ScenarioGait>;
   const BoundedTensionSolver<double> solver(sc.tension_limits());
   const auto geometry = sc.rope_geometry();
   const auto loop_config = sc.control_loop_config();

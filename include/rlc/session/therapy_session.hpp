@@ -46,7 +46,7 @@
 #include "rlc/core/robot.hpp"
 #include "rlc/learning/learned_profile.hpp"
 #include "rlc/loop/control_loop.hpp"
-#include "rlc/loop/soft_start.hpp"
+#include "rlc/reference/soft_start.hpp"
 #include "rlc/runtime/fixed_rate_runner.hpp"
 #include "rlc/safety/loop_supervisor.hpp"
 #include "rlc/session/cycle_metrics.hpp"
@@ -155,32 +155,6 @@ struct SessionStatus {
   }
 };
 
-/// The controller's reference: the gait blended with the resting posture
-/// (soft_start_blend), both read through pointers into the session so that the
-/// session can set the resting posture to the measured one when a ramp begins.
-template <typename Scalar, int Dof, typename Gait>
-class SessionTrajectory {
- public:
-  using Vector = Eigen::Matrix<Scalar, Dof, 1>;
-  using Point = TrajectoryPoint<Scalar, Dof>;
-
-  SessionTrajectory(const Gait& gait, const Vector* rest_position_rad,
-                    const GaitTransition<Scalar>* transition)
-      : gait_(gait), rest_(rest_position_rad), transition_(transition) {}
-
-  Point at_phase(Scalar phase, Scalar speed_factor = Scalar(1)) const noexcept {
-    return soft_start_blend(gait_.at_phase(phase, speed_factor), *rest_, *transition_);
-  }
-  Scalar omega_rad_s() const noexcept { return Scalar(gait_.omega_rad_s()); }
-  const Gait& gait() const noexcept { return gait_; }
-  const Vector& rest_position_rad() const noexcept { return *rest_; }
-
- private:
-  Gait gait_;
-  const Vector* rest_;
-  const GaitTransition<Scalar>* transition_;
-};
-
 /// One period as the session ran it.
 template <typename Scalar>
 struct SessionStep {
@@ -190,14 +164,14 @@ struct SessionStep {
 };
 
 /// `Gait`: the gait trajectory (JointTrajectory). `Controller`: a
-/// JointController on SessionTrajectory<Scalar, 2, Gait>. `Solver`: a tension
+/// JointController on SoftStartTrajectory<Scalar, 2, Gait>. `Solver`: a tension
 /// solver (bounded). `Transport`: PlcTransport (S7Transport, SimulatedPlc).
 template <typename Gait, typename Controller, typename Solver, typename Transport>
 class TherapySession {
  public:
   using Scalar = typename Controller::Vector::Scalar;
   using Vector = Eigen::Matrix<Scalar, kJointsPerLeg, 1>;
-  using Trajectory = SessionTrajectory<Scalar, kJointsPerLeg, Gait>;
+  using Trajectory = SoftStartTrajectory<Scalar, kJointsPerLeg, Gait>;
   using Supervisor = LoopSafetySupervisor<Scalar>;
   using Loop = ControlLoop<Controller, Solver, Transport, Supervisor>;
   using Geometry = RopeGeometry<Scalar, kRopesPerLeg>;
@@ -216,7 +190,7 @@ class TherapySession {
       : config_(validated(config)),
         transition_(Scalar(config.ramp_s), Scalar(config.guidance)),
         rest_(gait.at_phase(loop_config.start_phase, loop_config.speed_factor).position),
-        controller_(make(Trajectory(gait, &rest_, &transition_))),
+        controller_(make(Trajectory(gait, rest_, transition_))),
         solver_(solver),
         loop_(controller_, solver_, transport, geometry, loop_config,
               checked_supervisor(controller_.trajectory(), supervisor_config, loop_config, solver)),
@@ -547,11 +521,8 @@ class TherapySession {
   }
 
   void sync_controller() noexcept {
-    if constexpr (requires { controller_.set_guidance(Scalar(0)); })
-      (void)controller_.set_guidance(transition_.guidance());
-    const bool learn = stage_ == SessionStage::kTraining && learning_allowed_ &&
-                       transition_.mode() == GaitMode::kWalking && !loop_.supervisor().faulted();
-    controller_.set_learning_frozen(!learn);
+    transition_.sync(controller_, stage_ == SessionStage::kTraining && learning_allowed_ &&
+                                      !loop_.supervisor().faulted());
   }
 
   /// dt > 0 is checked at construction, so a refused ramp step is a broken

@@ -18,10 +18,12 @@
 // the same β, so what was learned fades in and out smoothly too.
 //
 // The wrapper is a PhaseTrajectory (control/types.hpp): pass it to the
-// controller as its trajectory. It reads the transition through a pointer: the
-// GaitTransition must outlive every copy of the wrapper (the controller keeps
-// a copy). The phase clock keeps running at rest; the gait phase at which the
-// ramp starts is wherever the clock is.
+// controller as its trajectory. It reads the resting posture and the
+// transition through pointers, so that their owner (a TherapySession) can set
+// the resting posture to the measured one when a ramp begins: both must
+// outlive every copy of the wrapper (the controller keeps a copy). The phase
+// clock keeps running at rest; the gait phase at which the ramp starts is
+// wherever the clock is.
 //
 // Learning while ramping: the leg is not on the periodic gait, so what it
 // would learn is not the periodic disturbance. sync() freezes both learning
@@ -153,16 +155,14 @@ class GaitTransition {
   /// Guidance g = β(s) · walking_guidance.
   Scalar guidance() const noexcept { return blend() * walking_guidance_; }
 
-  /// Sets the controller's guidance to guidance(); freezes learning unless
-  /// walking and `learning_allowed`, else resumes it. noexcept.
+  /// Sets the controller's guidance to guidance() (a controller without
+  /// guidance, e.g. PD, has none); freezes learning unless walking and
+  /// `learning_allowed`, else resumes it. noexcept.
   template <typename Controller>
   void sync(Controller& controller, bool learning_allowed = true) const noexcept {
-    (void)controller.set_guidance(guidance());
-    if (mode_ == GaitMode::kWalking && learning_allowed) {
-      if (controller.learning_frozen()) controller.resume_learning();
-    } else if (!controller.learning_frozen()) {
-      controller.freeze_learning();
-    }
+    if constexpr (requires { controller.set_guidance(Scalar(0)); })
+      (void)controller.set_guidance(guidance());
+    controller.set_learning_frozen(!(mode_ == GaitMode::kWalking && learning_allowed));
   }
 
  private:
@@ -201,26 +201,30 @@ class SoftStartTrajectory {
   using Vector = Eigen::Matrix<Scalar, Dof, 1>;
   using Point = TrajectoryPoint<Scalar, Dof>;
 
-  /// Throws ConfigError for a non-finite resting posture.
+  /// `rest_position_rad` and `transition` are read at every call (file
+  /// comment). Throws ConfigError for a non-finite resting posture.
   SoftStartTrajectory(const Gait& gait, const Vector& rest_position_rad,
                       const GaitTransition<Scalar>& transition)
-      : gait_(gait), rest_(rest_position_rad), transition_(&transition) {
+      : gait_(gait), rest_(&rest_position_rad), transition_(&transition) {
     for (int i = 0; i < Dof; ++i)
       require_finite(detail::indexed("soft_start.rest_position_rad", i), rest_position_rad[i]);
   }
+  /// A temporary would dangle: the posture and the transition must outlive the wrapper.
+  SoftStartTrajectory(const Gait&, const Vector&&, const GaitTransition<Scalar>&) = delete;
+  SoftStartTrajectory(const Gait&, const Vector&, const GaitTransition<Scalar>&&) = delete;
 
   Point at_phase(Scalar phase, Scalar speed_factor = Scalar(1)) const noexcept {
-    return soft_start_blend(gait_.at_phase(phase, speed_factor), rest_, *transition_);
+    return soft_start_blend(gait_.at_phase(phase, speed_factor), *rest_, *transition_);
   }
 
   Scalar omega_rad_s() const noexcept { return Scalar(gait_.omega_rad_s()); }
   const Gait& gait() const noexcept { return gait_; }
-  const Vector& rest_position_rad() const noexcept { return rest_; }
+  const Vector& rest_position_rad() const noexcept { return *rest_; }
   const GaitTransition<Scalar>& transition() const noexcept { return *transition_; }
 
  private:
   Gait gait_;
-  Vector rest_;
+  const Vector* rest_;
   const GaitTransition<Scalar>* transition_;
 };
 
