@@ -394,15 +394,14 @@ class ControlLoop {
   void every_leg_safe_if_any(LegsReport<Scalar, Legs>& b, bool tensions_final) noexcept {
     if constexpr (Legs > 1) {
       int first = -1;
-      for (int i = 0; i < Legs && first < 0; ++i)
-        if (b.leg[std::size_t(i)].safe_output) first = i;
-      if (first < 0) return;
-      if (b.failed_leg < 0) {
-        bool all = true;
-        for (const auto& r : b.leg) all = all && r.safe_output;
-        if (all) return;
-        b.failed_leg = first;
+      bool all = true;
+      for (int i = 0; i < Legs; ++i) {
+        const bool safe = b.leg[std::size_t(i)].safe_output;
+        if (safe && first < 0) first = i;
+        all = all && safe;
       }
+      if (first < 0 || all) return;
+      if (b.failed_leg < 0) b.failed_leg = first;
       for (int i = 0; i < Legs; ++i) {
         auto& r = b.leg[std::size_t(i)];
         if (r.safe_output) continue;
