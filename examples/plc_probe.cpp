@@ -9,8 +9,9 @@
 // dt = the smallest whole millisecond with p99(read) <= 0.45 dt and
 // p99(write + read) <= 0.9 dt. It also measures the PLC's cycle (the feedback's
 // cycle_counter over the reads) and prints the prediction horizon the README
-// gives for a slow link: the larger of the write's median and one PLC cycle,
-// plus one cycle (loop.prediction_horizon_s, with loop.plc_cycle_s = the cycle).
+// gives for a slow link: the write's median when it is at least one PLC cycle,
+// else two cycles (loop.prediction_horizon_s, with loop.plc_cycle_s = the
+// cycle; ARCHITECTURE.md, "The prediction horizon near rest").
 //
 // SAFETY: the only command written is idle (layout_version 3 by the codec,
 // mode 0, no leg enabled, fault_bits 0, every tension 0.0, watchdog_ms 100,
@@ -240,7 +241,10 @@ int run(int argc, char** argv) {
   const double span_ms =
       std::chrono::duration<double, std::milli>(last_count->first - first_count->first).count();
   const double cycle_ms = counted > 0 ? span_ms / double(counted) : 0.0;
-  const double horizon_ms = std::max(m[0].percentile(50), cycle_ms) + cycle_ms;
+  // An over-predicted delay makes the leg oscillate near rest; a slightly
+  // short one only costs tracking (ARCHITECTURE.md), so the lower estimate.
+  const double write_median_ms = m[0].percentile(50);
+  const double horizon_ms = write_median_ms >= cycle_ms ? write_median_ms : 2 * cycle_ms;
   if (as_json) {
     json out = {{"plc",
                  {{"host", host},
@@ -286,8 +290,8 @@ int run(int argc, char** argv) {
     if (cycle_ms > 0)
       std::printf(
           "PLC CYCLE: %.3f ms (cycle_counter +%u in %.0f ms). Above a 5 ms period predict the "
-          "state over the link: loop.prediction_horizon_s = %.4f (max(write median, cycle) + "
-          "cycle), loop.plc_cycle_s = %.4f\n",
+          "state over the link: loop.prediction_horizon_s = %.4f (the write median, or two "
+          "cycles when a job fits in one), loop.plc_cycle_s = %.4f\n",
           cycle_ms, unsigned(counted), span_ms, horizon_ms * 1e-3, cycle_ms * 1e-3);
     else
       std::printf("PLC CYCLE: unknown (cycle_counter did not move: is the PLC program running?)\n");

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -407,6 +409,98 @@ TEST(VirtualS71200Session, TornFeedbackNeverReachesTheController) {
   EXPECT_FALSE(r.plc_ever_torque);
   EXPECT_GT(r.plc_torn, 0u);
   EXPECT_EQ(r.torn_blocks, r.plc_torn);
+}
+
+// --- the prediction horizon at rest -----------------------------------------
+
+/// Per-state mean of the knee torque's period-2 component,
+/// |τ_k − (τ_{k−1} + τ_{k+1})/2| (N m), over the periods the controller ran.
+struct RestOscillation {
+  double soft_start_nm{0}, soft_stop_nm{0};
+  std::string fault;
+};
+
+// A 10 ms session over 2 ms jobs on a 1 ms PLC cycle, the slow-link windows
+// of the TCP tests, predicted over `horizon_s`: a 1 s soft start from the
+// leg's initial posture, two training cycles, a 1 s soft stop to rest.
+RestOscillation rest_oscillation(double horizon_s, std::uint64_t seed) {
+  using ScenarioPlc = vp::VirtualS71200<rlc::ScenarioDisturbance>;
+  rlc::Scenario sc = rlc::Scenario::builtin_default();
+  sc.simulation.dt_s = 0.010;
+  sc.loop.prediction_horizon_s = horizon_s;
+  sc.loop.plc_cycle_s = 0.001;
+  sc.controller.rlc.learning_lead_s = 0.008;
+  sc.safety.max_stale_s = 0.05;
+  sc.safety.hold_last_command_s = 0.05;
+  sc.safety.max_write_failure_s = 0.04;
+  ScenarioPlc::Config c;
+  c.leg = rlc::simulated_plc_config(sc);
+  c.program = vp::stand_in_parameters(c.leg.preload_n, c.leg.max_tension_n);
+  c.link = link_of(0.002, 0.001);
+  c.link.seed = seed;
+  c.control_period_s = sc.simulation.dt_s;
+  ScenarioPlc plc(c, sc.disturbance_model());
+  rlc::SessionConfig cfg;
+  cfg.ramp_s = 1.0;
+  cfg.max_late_s = 0.03;
+  RestOscillation out;
+  rlc::with_session(sc, plc, cfg, [&](auto& s) {
+    (void)s.handle({rlc::OperatorCommandKind::kStart, 0, 1});
+    std::vector<std::pair<rlc::SessionState, double>> knee;  // controller periods only
+    bool stopping = false;
+    while (!s.finished()) {
+      const auto step = s.step();
+      const auto st = s.status();
+      if (st.state == rlc::SessionState::kFault) {
+        out.fault = st.fault().message();
+        break;
+      }
+      if (!stopping && st.cycles_completed >= 2) {
+        (void)s.handle({rlc::OperatorCommandKind::kSoftStop, 0, 0});
+        stopping = true;
+      }
+      if (step.loop.controller_ran) knee.emplace_back(step.state, step.loop.torque_nm[1]);
+    }
+    double sum[2] = {0, 0};
+    int n[2] = {0, 0};
+    for (std::size_t k = 1; k + 1 < knee.size(); ++k) {
+      const int which = knee[k].first == rlc::SessionState::kSoftStart  ? 0
+                        : knee[k].first == rlc::SessionState::kSoftStop ? 1
+                                                                        : -1;
+      if (which < 0) continue;
+      sum[which] += std::abs(knee[k].second - 0.5 * (knee[k - 1].second + knee[k + 1].second));
+      ++n[which];
+    }
+    out.soft_start_nm = n[0] ? sum[0] / n[0] : 0;
+    out.soft_stop_nm = n[1] ? sum[1] / n[1] : 0;
+    return 0;
+  });
+  std::printf(
+      "horizon %.1f ms, seed %llu: knee period-2 torque %.2f N m (soft start), %.2f N m "
+      "(soft stop) %s\n",
+      horizon_s * 1e3, static_cast<unsigned long long>(seed), out.soft_start_nm, out.soft_stop_nm,
+      out.fault.c_str());
+  return out;
+}
+
+// With jobs longer than the PLC cycle the horizon is the write job's median
+// (2 ms), not that plus a cycle (3 ms): near rest (guidance faded out, ropes
+// near the preload) an over-predicted delay drives a period-2 torque
+// oscillation that reaches the tension bounds (the cause of the 10 ms TCP
+// sessions' velocity faults in the soft start and soft stop); an
+// under-predicted one costs a little tracking and stays quiet. Three job-time
+// seeds; 3 ms shows the oscillation, so the measure can fail.
+TEST(VirtualS71200Session, TheWriteJobsHorizonHoldsTheLegNearRestWithoutAPeriodTwoOscillation) {
+  double worst_over = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const RestOscillation at = rest_oscillation(0.002, seed);
+    EXPECT_TRUE(at.fault.empty()) << at.fault;
+    EXPECT_LE(at.soft_start_nm, 5.0) << seed;
+    EXPECT_LE(at.soft_stop_nm, 5.0) << seed;
+    const RestOscillation over = rest_oscillation(0.003, seed);
+    worst_over = std::max({worst_over, over.soft_start_nm, over.soft_stop_nm});
+  }
+  EXPECT_GE(worst_over, 10.0);
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ struct VirtualPlc {
 };
 
 /// The default scenario at a 10 ms period for a 2 ms link and a 1 ms PLC
-/// cycle (README "On the robot": horizon = write job + one PLC cycle = 3 ms),
+/// cycle (README "On the robot": horizon = the write job's median, 2 ms),
 /// D-hat read 0.8 periods ahead, missed echoes and failed writes bridged by the last
 /// command for up to five periods (50 ms, half the PLC's watchdog time: the
 /// stale window, the hold and the write failures; the default 2 ms window
@@ -73,7 +73,7 @@ std::string slow_link_scenario(const Scratch& s) {
       s, "slow_link.toml",
       {{"dt_s = 0.001 ", "dt_s = 0.010 "},
        {"learning_lead_s = 0.0 ", "learning_lead_s = 0.008 "},
-       {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.003 "},
+       {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.002 "},
        {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
        {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.05 "},
        {"max_write_failure_s = 0.002 ", "max_write_failure_s = 0.04 "}});
@@ -98,7 +98,7 @@ TEST(VirtualS71200OverTcp, TrainsTwentyCyclesOverATwoMillisecondLink) {
   const auto rms = training_rms(j);
   ASSERT_EQ(rms.size(), 20u);
   std::printf(
-      "2 ms link, 1 ms scan, dt 10 ms, 3 ms horizon: cycle 1 RMS %.3f / %.3f deg, cycle 20 %.4f / "
+      "2 ms link, 1 ms scan, dt 10 ms, 2 ms horizon: cycle 1 RMS %.3f / %.3f deg, cycle 20 %.4f / "
       "%.4f deg\nevery cycle (deg):",
       rms.front()[0] * kRadToDeg, rms.front()[1] * kRadToDeg, rms.back()[0] * kRadToDeg,
       rms.back()[1] * kRadToDeg);
@@ -134,7 +134,8 @@ TEST(VirtualS71200OverTcp, ProbeMeasuresTheJobsAndThePlcCycle) {
   EXPECT_GE(read_ms, 5.0);
   EXPECT_LE(read_ms, 5.6);
   EXPECT_NEAR(cycle_ms, 4.0, 0.04);
-  EXPECT_NEAR(double(j["recommended_prediction_horizon_ms"]), std::max(write_ms, 4.0) + 4.0, 0.05);
+  // The write's median is above the 4 ms cycle: the horizon is that median.
+  EXPECT_NEAR(double(j["recommended_prediction_horizon_ms"]), write_ms, 0.05);
   EXPECT_GT(int(j["recommended_period_ms"]), 10);
   EXPECT_NE(read_text(p.err).find("exceeds the controller's max_dt_s (10 ms)"), std::string::npos)
       << read_text(p.err);
