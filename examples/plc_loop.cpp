@@ -65,10 +65,9 @@ struct Options {
   std::string out_dir, profile, patient;
   bool fresh{false}, realtime_priority{false}, lock_memory{false}, json{false}, await_echo{false},
       reset_plc_fault{false};
-  double ramp_s{SessionConfig{}.ramp_s}, guidance{1.0}, speed{0};
-  double max_late_s{SessionConfig{}.max_late_s};
+  // Given: override the scenario's [session] values.
+  double ramp_s{0}, guidance{0}, speed{0}, max_late_s{0}, io_periods{0};
   int max_deadline_misses{0};  // the old flag, refused naming --max-late-s
-  double io_periods{SessionConfig{}.io_periods};
 };
 
 // The operator's side, the same for the stub and the PLC: start at once (after
@@ -272,32 +271,41 @@ int run_session(int argc, char** argv) {
   app.add_flag("--fresh-start", o.fresh,
                "ignore an existing --profile (it is replaced at the end)");
   app.add_option("--patient", o.patient, "patient id written into (and required of) the profile");
-  app.add_option("--ramp-s", o.ramp_s, "soft start / soft stop duration in s (default 4)")
-      ->check(examples::in_range(0.1, 60.0));
-  app.add_option("--guidance", o.guidance, "guidance on the gait, 0..1 (default 1)")
-      ->check(examples::in_range(0.0, 1.0));
+  const auto* ramp_opt =
+      app.add_option("--ramp-s", o.ramp_s,
+                     "soft start / soft stop duration in s (default: the scenario's "
+                     "session.ramp_s, built-in 4)")
+          ->check(examples::in_range(0.1, 60.0));
+  const auto* guidance_opt = app.add_option("--guidance", o.guidance,
+                                            "guidance on the gait, 0..1 (default: the scenario's "
+                                            "session.guidance, built-in 1)")
+                                 ->check(examples::in_range(0.0, 1.0));
   const auto* speed_opt =
       app.add_option("--speed", o.speed, "target gait speed factor, reached through the rate limit")
           ->check(examples::in_range(0.0, 2.0));
   app.add_flag("--realtime-priority", o.realtime_priority,
                "with --plc: request SCHED_FIFO for the loop thread (says so when refused)");
   app.add_flag("--lock-memory", o.lock_memory, "with --plc: request mlockall");
-  app.add_option("--max-late-s", o.max_late_s,
-                 "with --plc: late periods in a row tolerated for up to this long before the "
-                 "deadline fault (s, default 0.003 = 3 periods at 1 kHz; a period is late when "
-                 "it starts more than dt/2 after its deadline)")
-      ->check(examples::in_range(0.0, 60.0));
+  const auto* late_opt =
+      app.add_option("--max-late-s", o.max_late_s,
+                     "with --plc: late periods in a row tolerated for up to this long before the "
+                     "deadline fault (s, default: the scenario's session.max_late_s, built-in "
+                     "0.003 = 3 periods at 1 kHz; a period is late when it starts more than dt/2 "
+                     "after its deadline)")
+          ->check(examples::in_range(0.0, 60.0));
   const auto* old_deadline_opt =  // the old count: refused below, naming its replacement
       app.add_option("--max-deadline-misses", o.max_deadline_misses)->group("");
   app.add_flag("--await-echo", o.await_echo,
                "with --plc: read the feedback again (until its deadline) until it echoes the "
                "last command, for a PLC that answers within the period but not always before "
                "the next read");
-  app.add_option("--io-periods", o.io_periods,
-                 "with --plc: the command write must finish within this many control periods of "
-                 "the period's deadline, the feedback read within half of it (default 0.9; above "
-                 "1 only for a test PLC slower than the loop)")
-      ->check(examples::in_range(0.01, 100.0));
+  const auto* io_opt =
+      app.add_option("--io-periods", o.io_periods,
+                     "with --plc: the command write must finish within this many control periods "
+                     "of the period's deadline, the feedback read within half of it (default: the "
+                     "scenario's session.io_periods, built-in 0.9; above 1 only for a test PLC "
+                     "slower than the loop)")
+          ->check(examples::in_range(0.01, 100.0));
   const auto* plc_opt =
       app.add_option("--plc", host, "HOST: run against a real S7 PLC in real time (default: stub)");
   const auto* port_opt = app.add_option("--port", port, "ISO-on-TCP port (default 102)")
@@ -327,8 +335,13 @@ int run_session(int argc, char** argv) {
         "= 0.003)"};
 
   Scenario sc = scenario_options.load().scenario;
-  // The session's rule, named by the flag (its 3 ms default is refused at 10 ms).
-  require_zero_or_a_period("--max-late-s", o.max_late_s, "simulation.dt_s", sc.simulation.dt_s);
+  // The session's rule, named by the flag when given (the scenario names its key).
+  if (late_opt->count() > 0)
+    require_zero_or_a_period("--max-late-s", o.max_late_s, "simulation.dt_s", sc.simulation.dt_s);
+  examples::override_from(ramp_opt, o.ramp_s, sc.session.ramp_s);
+  examples::override_from(guidance_opt, o.guidance, sc.session.guidance);
+  examples::override_from(late_opt, o.max_late_s, sc.session.max_late_s);
+  examples::override_from(io_opt, o.io_periods, sc.session.io_periods);
   examples::override_from(cycles_opt, o.cycles, sc.simulation.cycles);
   auto& s7c = sc.transport.s7;
   if (plc_opt->count() > 0) {
@@ -345,14 +358,10 @@ int run_session(int argc, char** argv) {
   o.cycles = sc.simulation.cycles;
   const bool real = sc.transport.kind == TransportKind::kPlc;
 
-  SessionConfig cfg;
-  cfg.ramp_s = o.ramp_s;
-  cfg.guidance = o.guidance;
+  SessionConfig cfg = sc.session_config();
   cfg.profile_path = o.profile;
   cfg.fresh_start = o.fresh;
   cfg.patient_id = o.patient;
-  cfg.max_late_s = o.max_late_s;
-  cfg.io_periods = o.io_periods;
   if (!o.out_dir.empty())
     cfg.log_path = (examples::prepare_output_dir(o.out_dir) / "session_log.csv").string();
   cfg.stop_on_fault = !o.reset_plc_fault;  // the operator ends the run (Operator::over)

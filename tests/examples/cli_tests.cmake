@@ -105,11 +105,22 @@ foreach(case "omega_1e6;trajectory.omega_rad_s"
                ${pr} --scenario ${cli_dir}/${name}.toml --out ${o}/s_${name})
 endforeach()
 rlc_cli_case(patient_sweep.scenario_omega_1e6 2 "omega_1e6.toml:[0-9]+:[0-9]+: trajectory.omega_rad_s" - patient_sweep --scenario ${cli_dir}/omega_1e6.toml)
-# A 10 ms scenario: plc_loop's 3 ms late window is under one of its periods.
-rlc_cli_scenario(ten_ms "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = 0.008\n[simulation]\ndt_s = 0.01\n[safety]\nmax_stale_s = 0.02\nhold_last_command_s = 0.02\nmax_write_failure_s = 0.02")
-rlc_cli_case(plc_loop.late_window_under_a_period 2 "--max-late-s = 0.0030000000000000001: is shorter than one period \\(simulation.dt_s = 0.01 s\\)" - plc_loop --scenario ${cli_dir}/ten_ms.toml)
+# 10 ms scenarios: the built-in 3 ms late window (session.max_late_s) is under
+# one of their periods; the [session] key or --max-late-s gives one.
+rlc_cli_scenario(ten_ms "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = 0.008\n[simulation]\ndt_s = 0.01\n[safety]\nmax_stale_s = 0.02\nhold_last_command_s = 0.02\nmax_write_failure_s = 0.02\n[session]\nmax_late_s = 0.01")
+rlc_cli_scenario(ten_ms_default_late "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = 0.008\n[simulation]\ndt_s = 0.01\n[safety]\nmax_stale_s = 0.02\nhold_last_command_s = 0.02\nmax_write_failure_s = 0.02")
+rlc_cli_case(plc_loop.late_window_under_a_period 2 "session.max_late_s = 0.0030000000000000001: is shorter than one period \\(simulation.dt_s = 0.01 s\\)" - plc_loop --scenario ${cli_dir}/ten_ms_default_late.toml)
 rlc_cli_case(plc_loop.late_window_under_a_period_given 2 "--max-late-s = 0.0050000000000000001: is shorter than one period" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.005)
-rlc_cli_case(plc_loop.late_window_one_period_starts 0 "done" - plc_loop --scenario ${cli_dir}/ten_ms.toml --max-late-s 0.01 --cycles 1)
+rlc_cli_case(plc_loop.late_window_one_period_starts 0 "done" - plc_loop --scenario ${cli_dir}/ten_ms.toml --cycles 1)
+# The [session] table: read from the file, overridden by the flags, checked.
+rlc_cli_case(plc_loop.session_key_read 0 "^max_late_s = 0\\.01 " - plc_loop --scenario ${cli_dir}/ten_ms.toml --validate)
+rlc_cli_case(plc_loop.session_flag_overrides_the_key 0 "^ramp_s = 2\\.5 " - plc_loop --scenario ${cli_dir}/ten_ms.toml --ramp-s 2.5 --validate)
+rlc_cli_scenario(ramp_zero "[session]\nramp_s = 0.0")
+rlc_cli_case(plc_loop.session_ramp_zero_refused 2 "ramp_zero.toml:[0-9]+:[0-9]+: session.ramp_s = 0: must be > 0" - plc_loop --scenario ${cli_dir}/ramp_zero.toml)
+rlc_cli_scenario(guidance_above_one "[session]\nguidance = 1.5")
+rlc_cli_case(plc_loop.session_guidance_above_one_refused 2 "session.guidance = 1.5: must lie in \\[0, 1\\]" - plc_loop --scenario ${cli_dir}/guidance_above_one.toml)
+rlc_cli_scenario(session_unknown_key "[session]\nramp = 2.0")
+rlc_cli_case(plc_loop.session_unknown_key_refused 2 "session_unknown_key.toml:[0-9]+:[0-9]+: .*ramp" - plc_loop --scenario ${cli_dir}/session_unknown_key.toml)
 # A tool never runs part of a scenario: the one-leg tools refuse two legs.
 foreach(exe paper_reproduction patient_sweep rope_tensions plc_loop mujoco_plant virtual_s7_1200)
   rlc_cli_case(${exe}.two_legs_refused 2 "bilateral.toml' is a two-leg scenario .*this tool runs one leg" - ${exe} --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml)

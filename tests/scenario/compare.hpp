@@ -296,6 +296,13 @@ inline void same(const Scenario& a, const Scenario& b, const std::string& w = "s
   same(a.loop.safe_on_infeasible, b.loop.safe_on_infeasible, w + ".loop.safe_on_infeasible");
   same(a.loop.prediction_horizon_s, b.loop.prediction_horizon_s, w + ".loop.prediction_horizon_s");
   same(a.loop.plc_cycle_s, b.loop.plc_cycle_s, w + ".loop.plc_cycle_s");
+  same(a.loop.timed_commands, b.loop.timed_commands, w + ".loop.timed_commands");
+  same(a.loop.command_watchdog_ms, b.loop.command_watchdog_ms, w + ".loop.command_watchdog_ms");
+  same(a.session.ramp_s, b.session.ramp_s, w + ".session.ramp_s");
+  same(a.session.guidance, b.session.guidance, w + ".session.guidance");
+  same(a.session.max_late_s, b.session.max_late_s, w + ".session.max_late_s");
+  same(a.session.late_fraction, b.session.late_fraction, w + ".session.late_fraction");
+  same(a.session.io_periods, b.session.io_periods, w + ".session.io_periods");
 
   same(a.transport.kind, b.transport.kind, w + ".transport.kind");
   same(a.transport.s7, b.transport.s7, w + ".transport.s7");

@@ -95,6 +95,11 @@ Scenario kitchen_sink() {
   s.loop.safe_on_infeasible = true;
   s.loop.prediction_horizon_s = 0.0085;
   s.loop.plc_cycle_s = 0.004;
+  s.session.ramp_s = 2.5;
+  s.session.guidance = 0.75;
+  s.session.max_late_s = 0.0125;
+  s.session.late_fraction = 0.25;
+  s.session.io_periods = 1.5;
   s.transport.kind = TransportKind::kPlc;
   s.transport.s7.client.host = "192.168.0.10";
   s.transport.s7.client.port = 1102;
@@ -352,8 +357,9 @@ TEST(ScenarioParse, SafetyWindowsAreTheWholePeriodsWithinTheirTime) {
     return parse_scenario(
         head + "[controller]\ntype = \"rlc\"\n[controller.rlc]\nlearning_lead_s = " +
         std::to_string(0.8 * dt) + "\n[simulation]\ndt_s = " + std::to_string(dt) +
-        "\n[safety]\nmax_stale_s = " + std::to_string(stale) + "\nhold_last_command_s = " +
-        std::to_string(hold) + "\nmax_write_failure_s = " + std::to_string(write) + "\n");
+        "\n[safety]\nmax_stale_s = " + std::to_string(stale) +
+        "\nhold_last_command_s = " + std::to_string(hold) +
+        "\nmax_write_failure_s = " + std::to_string(write) + "\n[session]\nmax_late_s = 0.0\n");
   };
   const auto defaults = Scenario::builtin_default().supervisor_config();
   EXPECT_EQ(defaults.max_stale_periods, 2);
@@ -425,7 +431,7 @@ TEST(ScenarioParse, LearningLeadAboveFiveMillisecondsLiesInItsWindow) {
                           std::to_string(lead) + "\ntheta = " + std::to_string(theta) +
                           "\n[simulation]\ndt_s = " + std::to_string(dt) +
                           "\n[safety]\nmax_stale_s = 0.0\nhold_last_command_s = 0.0\n"
-                          "max_write_failure_s = 0.0\n");
+                          "max_write_failure_s = 0.0\n[session]\nmax_late_s = 0.0\n");
   };
   for (const auto& [dt, lead] :
        {std::pair{0.005, 0.0}, {0.01, 0.007}, {0.01, 0.012}, {0.0075, 0.00525}, {0.0075, 0.009}})

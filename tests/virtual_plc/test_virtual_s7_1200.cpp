@@ -306,9 +306,9 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
   c.link = link;
   c.control_period_s = dt_s;
   ScenarioPlc plc(c, sc.disturbance_model());
-  rlc::SessionConfig cfg;
-  cfg.ramp_s = 2.0;
-  cfg.max_late_s = 3 * dt_s;
+  sc.session.ramp_s = 2.0;
+  sc.session.max_late_s = 3 * dt_s;
+  const rlc::SessionConfig cfg = sc.session_config();
   SessionRun out;
   rlc::with_session(sc, plc, cfg, [&](auto& s) {
     (void)s.handle({rlc::OperatorCommandKind::kStart, 0, 1});
@@ -440,9 +440,9 @@ RestOscillation rest_oscillation(double horizon_s, std::uint64_t seed) {
   c.link.seed = seed;
   c.control_period_s = sc.simulation.dt_s;
   ScenarioPlc plc(c, sc.disturbance_model());
-  rlc::SessionConfig cfg;
-  cfg.ramp_s = 1.0;
-  cfg.max_late_s = 0.03;
+  sc.session.ramp_s = 1.0;
+  sc.session.max_late_s = 0.03;
+  const rlc::SessionConfig cfg = sc.session_config();
   RestOscillation out;
   rlc::with_session(sc, plc, cfg, [&](auto& s) {
     (void)s.handle({rlc::OperatorCommandKind::kStart, 0, 1});

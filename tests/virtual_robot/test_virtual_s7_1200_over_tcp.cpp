@@ -76,7 +76,8 @@ std::string slow_link_scenario(const Scratch& s) {
        {"prediction_horizon_s = 0.0 ", "prediction_horizon_s = 0.002 "},
        {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
        {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.05 "},
-       {"max_write_failure_s = 0.002 ", "max_write_failure_s = 0.04 "}});
+       {"max_write_failure_s = 0.002 ", "max_write_failure_s = 0.04 "},
+       {"max_late_s = 0.003 ", "max_late_s = 0.03 "}});
 }
 
 const std::vector<std::string> kTwoMillisecondLink = {"--job-median-ms", "2", "--scan-ms", "1"};

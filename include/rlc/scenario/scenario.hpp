@@ -32,6 +32,7 @@
 #include "rlc/safety/safety_supervisor.hpp"
 #include "rlc/safety/supervisor_config.hpp"
 #include "rlc/scenario/controllers.hpp"
+#include "rlc/session/session_config.hpp"
 #include "rlc/sim/closed_loop.hpp"
 #include "rlc/trajectory/joint_trajectory.hpp"
 #include "rlc/trajectory/presets.hpp"
@@ -220,6 +221,17 @@ struct LoopScenario {
   bool safe_on_infeasible{ControlLoopConfig<double>{}.safe_on_infeasible};
 };
 
+/// [session]: the therapy session's own settings (SessionConfig; plc_loop's
+/// --ramp-s, --guidance, --max-late-s and --io-periods override them). The
+/// profile and log files are the run's, not the scenario's.
+struct SessionScenario {
+  double ramp_s{SessionConfig{}.ramp_s};                ///< soft start and soft stop (s)
+  double guidance{SessionConfig{}.guidance};            ///< on the gait, [0, 1]
+  double max_late_s{SessionConfig{}.max_late_s};        ///< late periods in a row tolerated (s)
+  double late_fraction{SessionConfig{}.late_fraction};  ///< of dt after the deadline: late
+  double io_periods{SessionConfig{}.io_periods};  ///< write within this × dt, read within half
+};
+
 /// [transport]: a stand-in PLC ("stub") or the S7 PLC; `s7` holds the
 /// connection and data-block layout for both (a stub stands in for the same PLC).
 struct TransportScenario {
@@ -325,6 +337,7 @@ struct Scenario {
   RopesScenario ropes{};
   SafetyScenario safety{};
   LoopScenario loop{};
+  SessionScenario session{};
   TransportScenario transport{};
   SimulationScenario simulation{};
 
@@ -537,11 +550,22 @@ struct Scenario {
     return c;
   }
 
-  /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
-  /// tension bounds of [ropes].
+  /// The [session] settings as a SessionConfig (its run files left empty).
+  SessionConfig session_config() const {
+    SessionConfig c;
+    c.ramp_s = session.ramp_s;
+    c.guidance = session.guidance;
+    c.max_late_s = session.max_late_s;
+    c.late_fraction = session.late_fraction;
+    c.io_periods = session.io_periods;
+    return c;
+  }
+
   /// safety.max_stale_s in whole periods of simulation.dt_s.
   int stale_window_periods() const { return whole_periods(safety.max_stale_s, simulation.dt_s); }
 
+  /// SafetySupervisor configuration: the [safety] limits, period simulation.dt_s,
+  /// tension bounds of [ropes].
   SupervisorConfig<double, kJointsPerLeg, kRopesPerLeg> supervisor_config() const {
     SupervisorConfig<double, kJointsPerLeg, kRopesPerLeg> c;
     c.period_s = simulation.dt_s;
@@ -575,6 +599,7 @@ struct Scenario {
     validate_windows();
     validate_safety();
     validate_loop();
+    session_config().validate();
     validate_transport();
     validate_plausibility();
   }
@@ -762,12 +787,14 @@ struct Scenario {
       detail::throw_config_error("transport.s7.feedback_offset", t.feedback_offset, "must be even");
   }
 
-  /// The [safety] windows are set in seconds and counted in periods: under
-  /// one period is refused (at 10 ms the 1 kHz defaults would bridge nothing).
+  /// The [safety] windows and the session's late window are set in seconds
+  /// and counted in periods: under one period is refused (at 10 ms the 1 kHz
+  /// defaults would bridge nothing).
   void validate_windows() const {
     for (const auto& [key, window_s] : {std::pair{"safety.max_stale_s", safety.max_stale_s},
                                         {"safety.hold_last_command_s", safety.hold_last_command_s},
-                                        {"safety.max_write_failure_s", safety.max_write_failure_s}})
+                                        {"safety.max_write_failure_s", safety.max_write_failure_s},
+                                        {"session.max_late_s", session.max_late_s}})
       require_zero_or_a_period(key, window_s, "simulation.dt_s", simulation.dt_s);
   }
 

@@ -47,6 +47,8 @@ inline SimulatedPlcConfig<double> simulated_plc_config(
 
 /// Builds the session the scenario describes on `transport` and returns
 /// f(session) (the session lives only during the call: it is not movable).
+/// `config`: usually sc.session_config() (the [session] table) with the run's
+/// profile and log files set.
 /// The session talks to `transport` through the scenario's state predictor
 /// (loop.prediction_horizon_s; 0 passes every block as read).
 /// Throws ConfigError / ProfileError / SessionLogError as TherapySession does.

@@ -369,6 +369,17 @@ inline void read_loop(const Table& root, Scenario& s) {
   t->boolean("timed_commands", s.loop.timed_commands);
 }
 
+inline void read_session(const Table& root, Scenario& s) {
+  const auto t =
+      root.table("session", {"ramp_s", "guidance", "max_late_s", "late_fraction", "io_periods"});
+  if (!t) return;
+  t->number("ramp_s", s.session.ramp_s);
+  t->number("guidance", s.session.guidance);
+  t->number("max_late_s", s.session.max_late_s);
+  t->number("late_fraction", s.session.late_fraction);
+  t->number("io_periods", s.session.io_periods);
+}
+
 inline void read_transport(const Table& root, Scenario& s) {
   const auto t = root.table("transport", {"kind", "s7"});
   if (!t) return;
@@ -458,7 +469,7 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   const Table root(
       ctx, doc, "",
       {"format_version", "description", "patient", "trajectory", "controller", "disturbance",
-       "ropes", "safety", "loop", "transport", "simulation", "bilateral"});
+       "ropes", "safety", "loop", "session", "transport", "simulation", "bilateral"});
   int version = 0;
   if (!root.integer("format_version", version, 0, std::numeric_limits<int>::max()))
     root.missing("format_version", "format_version = " + std::to_string(kScenarioFormatVersion));
@@ -474,6 +485,7 @@ inline Scenario parse_scenario(std::string_view text, std::string_view source_na
   read_ropes(root, s);
   read_safety(root, s);
   read_loop(root, s);
+  read_session(root, s);
   read_transport(root, s);
   read_simulation(root, s);
   read_bilateral(root, s);

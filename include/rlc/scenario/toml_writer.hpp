@@ -327,6 +327,15 @@ inline std::string to_toml(const Scenario& s) {
   w.key("timed_commands", s.loop.timed_commands ? "true" : "false",
         "commands name their PLC cycle (apply_at_cycle)");
 
+  w.table("session", "TherapySession (plc_loop; its flags override these)");
+  w.key("ramp_s", toml_float(s.session.ramp_s), "soft start / soft stop, s");
+  w.key("guidance", toml_float(s.session.guidance), "on the gait, 0..1 (changes are ramped)");
+  w.key("max_late_s", toml_float(s.session.max_late_s),
+        "late periods in a row tolerated (s; 0 or >= dt_s)");
+  w.key("late_fraction", toml_float(s.session.late_fraction),
+        "late: started this x dt after its deadline");
+  w.key("io_periods", toml_float(s.session.io_periods), "write within this x dt, read within half");
+
   const auto& tr = s.transport;
   const auto& cl = tr.s7.client;
   w.table("transport");
