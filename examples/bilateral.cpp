@@ -56,7 +56,7 @@ LegCycles run(const Scenario& sc, Make&& make, std::vector<std::array<double, 4>
     c.start_phase = phase;
     return c;
   };
-  Plc plc(plc_config(0), sc.disturbance_model(), plc_config(1), sc.disturbance_model());
+  Plc plc({plc_config(0), plc_config(1)}, {sc.disturbance_model(), sc.disturbance_model()});
   for (int i = 0; i < 2; ++i)
     plc.leg(i).set_disturbance_scale(sc.disturbance_scale(kSides[std::size_t(i)]));
   Controller left = make(gait), right = make(gait);

@@ -20,5 +20,4 @@
 #include "rlc/trajectory/trajectory.hpp"
 #include "rlc/transport/s7/data_block_codec.hpp"
 #include "rlc/transport/transport.hpp"
-#include "rlc/virtual_plc/bilateral_simulated_plc.hpp"
 #include "rlc/virtual_plc/simulated_plc.hpp"

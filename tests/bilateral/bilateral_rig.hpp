@@ -10,7 +10,7 @@
 #include <rlc/safety/loop_supervisor.hpp>
 #include <rlc/scenario/scenario.hpp>
 #include <rlc/trajectory/trajectory.hpp>
-#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
+#include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include <array>
 #include <memory>
@@ -66,10 +66,9 @@ struct BilateralRig {
         geometry{winter_rope_geometry(left.leg), winter_rope_geometry(right.leg)},
         left_controller(make_controller(gait, static_cast<Controller*>(nullptr))),
         right_controller(make_controller(gait, static_cast<Controller*>(nullptr))),
-        plc(plc_config(gait, left, 0.0), PeriodicStepDisturbance<double>{},
-            plc_config(gait, right, offset), PeriodicStepDisturbance<double>{}) {
-    plc.left().set_disturbance_scale(left.disturbance_scale);
-    plc.right().set_disturbance_scale(right.disturbance_scale);
+        plc({plc_config(gait, left, 0.0), plc_config(gait, right, offset)}, {}) {
+    plc.leg(kLeftLeg).set_disturbance_scale(left.disturbance_scale);
+    plc.leg(kRightLeg).set_disturbance_scale(right.disturbance_scale);
     ControlLoopConfig<double> cfg;
     cfg.right_phase_offset = offset;
     loop = std::make_unique<Loop>(typename Loop::Controllers{left_controller, right_controller},

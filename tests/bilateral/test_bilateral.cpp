@@ -1,5 +1,5 @@
 // Both legs on one loop, one PLC block, twelve ropes (loop/control_loop.hpp with two legs,
-// virtual_plc/bilateral_simulated_plc.hpp, the bilateral scenario).
+// virtual_plc/simulated_plc.hpp, the bilateral scenario).
 //
 // Oracles: the one-leg ControlLoop (the left leg of a bilateral loop is that
 // loop, bit for bit), the phase clock's fixed point (φ + ½ is exact), the byte
@@ -73,7 +73,7 @@ TEST(Bilateral, RightPhaseIsTheLeftPhasePlusTheOffsetExactly) {
     for (int k = 0; k < 3500; ++k) {  // 1.17 gait cycles
       const auto b = rig.loop->step();
       // The right plant has just integrated up to this period's start (its read_feedback).
-      const double plant_phase = rig.plc.right().clock().phase();
+      const double plant_phase = rig.plc.leg(kRightLeg).clock().phase();
       const double l = b.leg[0].phase, r = b.leg[1].phase;
       // Both sums exact: the clock's phases are multiples of 2^-53 (Sterbenz for l − (1 − offset)).
       const double expected = l < 1.0 - offset ? l + offset : l - (1.0 - offset);
@@ -213,7 +213,7 @@ TEST(Bilateral, ACorruptBlockOnOneLegIsRefusedForBoth) {
   for (int k = 0; k < 3000; ++k) ASSERT_EQ(rig.loop->step().status, LoopStatus::kOk);
   const auto k_left = rig.left_controller.disturbance_learner().coefficients().eval();
   const auto k_right = rig.right_controller.disturbance_learner().coefficients().eval();
-  rig.plc.right().inject_nan(1);
+  rig.plc.inject_nan(1, rlc::kRightLeg);
   const auto b = rig.loop->step();
   for (const auto& r : b.leg) {
     EXPECT_EQ(r.read_status, TransportStatus::kBadBlock);
@@ -253,19 +253,23 @@ TEST(Bilateral, BlockBytesForBothLegsFollowTheDocumentedLayout) {
       ASSERT_EQ(be::get_f32(&bytes[leg1 + 4 * i]), float(b.leg[1].tension_n[int(i)])) << k;
     }
     // What each PLC leg took over is its own leg's tensions.
-    ASSERT_EQ(rig.plc.left().applied_tensions_n(), b.leg[0].tension_n.cast<float>().cast<double>());
-    ASSERT_EQ(rig.plc.right().applied_tensions_n(),
+    ASSERT_EQ(rig.plc.leg(kLeftLeg).applied_tensions_n(),
+              b.leg[0].tension_n.cast<float>().cast<double>());
+    ASSERT_EQ(rig.plc.leg(kRightLeg).applied_tensions_n(),
               b.leg[1].tension_n.cast<float>().cast<double>());
     // The feedback block: leg k's angles are plant k's.
     const auto& fb = rig.plc.feedback_bytes();
     ASSERT_EQ(be::get_u16(&fb[valid]), 0x3u);
     for (std::size_t j = 0; j < 2; ++j) {
-      ASSERT_EQ(be::get_f32(&fb[angle0 + 4 * j]), float(rig.plc.left().position_rad()[int(j)]));
-      ASSERT_EQ(be::get_f32(&fb[angle1 + 4 * j]), float(rig.plc.right().position_rad()[int(j)]));
+      ASSERT_EQ(be::get_f32(&fb[angle0 + 4 * j]),
+                float(rig.plc.leg(kLeftLeg).position_rad()[int(j)]));
+      ASSERT_EQ(be::get_f32(&fb[angle1 + 4 * j]),
+                float(rig.plc.leg(kRightLeg).position_rad()[int(j)]));
     }
   }
   // The legs really differ (half a cycle apart), so a swap would show.
-  EXPECT_GT((rig.plc.left().position_rad() - rig.plc.right().position_rad()).norm(), 0.1);
+  EXPECT_GT((rig.plc.leg(kLeftLeg).position_rad() - rig.plc.leg(kRightLeg).position_rad()).norm(),
+            0.1);
 }
 
 // Profiles are saved per leg ("<patient>/left", "/right"); loading one into
@@ -325,8 +329,9 @@ TEST(Bilateral, BadSettingsNameTheLegAndTheField) {
   test::Gait gait = presets::paper_gait<double>();
   Rlc l(gait, presets::tuned_default<double>()), r(gait, presets::tuned_default<double>());
   test::Solver s;
-  test::TwoLegPlc plc(BilateralRig<Rlc>::plc_config(gait, {}, 0.0), {},
-                      BilateralRig<Rlc>::plc_config(gait, {}, 0.5), {});
+  test::TwoLegPlc plc(
+      {BilateralRig<Rlc>::plc_config(gait, {}, 0.0), BilateralRig<Rlc>::plc_config(gait, {}, 0.5)},
+      {});
   std::array<RopeGeometry<double, 6>, 2> geo{
       winter_rope_geometry(LegParameters<double>::default_scenario()),
       winter_rope_geometry(LegParameters<double>::default_scenario())};

@@ -56,7 +56,6 @@
 #include <rlc/transport/s7/big_endian.hpp>
 #include <rlc/transport/s7/data_block_codec.hpp>
 #include <rlc/transport/s7/s7_client.hpp>
-#include <rlc/virtual_plc/bilateral_simulated_plc.hpp>
 #include <rlc/virtual_plc/simulated_plc.hpp>
 
 #include <chrono>
@@ -178,18 +177,12 @@ rlc::SimulatedPlcConfig<double> default_plant(const Options& o, double phase = 0
 }
 
 // What the loop below needs of the one- and the two-leg stub PLC.
-void freeze(rlc::SimulatedPlc<double>& p) {
-  p.freeze_feedback(true);
-}
-void freeze(rlc::BilateralSimulatedPlc<double>& p) {
-  p.left().freeze_feedback(true);
-  p.right().freeze_feedback(true);
-}
-bool finite(const rlc::SimulatedPlc<double>& p) {
-  return p.state().allFinite();
-}
-bool finite(const rlc::BilateralSimulatedPlc<double>& p) {
-  return p.left().state().allFinite() && p.right().state().allFinite();
+/// Every leg's plant state is finite.
+template <class Plc>
+bool finite(const Plc& p) {
+  for (int k = 0; k < Plc::kLegs; ++k)
+    if (!p.leg(k).state().allFinite()) return false;
+  return true;
 }
 
 /// Serves `plc` through the server until the end of the run (the exit code).
@@ -245,7 +238,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (o.bilateral) {
-    rlc::BilateralSimulatedPlc<double> plc(default_plant(o), {}, default_plant(o, 0.5), {});
+    rlc::BilateralSimulatedPlc<double> plc({default_plant(o), default_plant(o, 0.5)}, {});
     return serve(o, client, plc);
   }
   rlc::SimulatedPlc<double> plc(default_plant(o));
@@ -311,7 +304,7 @@ int serve(const Options& o, rlc::S7Client& client, Plc& plc) {
       std::fprintf(stderr, "rlc_virtual_robot: plant refused command %d\n", sequence);
       return 1;
     }
-    if (o.freeze_after >= 0 && periods >= o.freeze_after) freeze(plc);
+    if (o.freeze_after >= 0 && periods >= o.freeze_after) plc.freeze_feedback(true);
     // Lockstep: one plant period per command period that passed. A command
     // overwritten before this process read it (a late period of a loaded
     // machine) still took its period of time: the plant integrates it with

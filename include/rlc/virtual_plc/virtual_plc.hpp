@@ -3,7 +3,6 @@
 // its link model, and the stand-in PLCs of one leg and of both legs.
 #pragma once
 
-#include "rlc/virtual_plc/bilateral_simulated_plc.hpp"
 #include "rlc/virtual_plc/link_timing.hpp"
 #include "rlc/virtual_plc/plc_program.hpp"
 #include "rlc/virtual_plc/simulated_plc.hpp"
