@@ -415,3 +415,120 @@ TEST(Bilateral, ScenarioSidesResolveAndRoundTrip) {
 }
 
 }  // namespace
+
+// --- the two-leg stand-in PLC: one program, two legs -----------------------
+
+namespace {
+
+/// A torque command for both legs: `mask` enables the legs, leg k at `t[k]` N.
+BasicCommandBlock<double> torque_command(std::uint16_t mask, double left_n, double right_n,
+                                         std::int32_t sequence = 1) {
+  BasicCommandBlock<double> c;
+  c.mode = PlcMode::kTorque;
+  c.sequence = sequence;
+  c.leg_enable_mask = mask;
+  c.watchdog_ms = 100;
+  c.tension_n[0].setConstant(left_n);
+  c.tension_n[1].setConstant(right_n);
+  return c;
+}
+
+test::TwoLegPlc two_leg_plc() {
+  const test::Gait gait = presets::paper_gait<double>();
+  return test::TwoLegPlc(
+      {BilateralRig<Rlc>::plc_config(gait, {}, 0.0), BilateralRig<Rlc>::plc_config(gait, {}, 0.5)},
+      {});
+}
+
+}  // namespace
+
+// Torque only on the legs the command enables; the other leg's drives hold
+// the preload; "torque active" only when every leg is in torque.
+TEST(BilateralPlc, OnlyTheEnabledLegTakesTorque) {
+  test::TwoLegPlc plc = two_leg_plc();
+  const double preload = plc.leg(kLeftLeg).config().preload_n;
+  BasicFeedbackBlock<double> fb;
+  ASSERT_EQ(plc.write_command(torque_command(0b10, 50, 60), Deadline{}), TransportStatus::kOk);
+  ASSERT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  EXPECT_EQ(plc.leg(kLeftLeg).applied_tensions_n(), test::TwoLegPlc::Ropes::Constant(preload));
+  EXPECT_EQ(plc.leg(kRightLeg).applied_tensions_n(), test::TwoLegPlc::Ropes::Constant(60));
+  EXPECT_EQ(fb.status_word & plc_status::kTorqueActive, 0);
+  EXPECT_EQ(fb.leg_valid_mask, 0b11);
+  ASSERT_EQ(plc.write_command(torque_command(0b11, 50, 60, 2), Deadline{}), TransportStatus::kOk);
+  ASSERT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  EXPECT_EQ(plc.leg(kLeftLeg).applied_tensions_n(), test::TwoLegPlc::Ropes::Constant(50));
+  EXPECT_NE(fb.status_word & plc_status::kTorqueActive, 0);
+}
+
+// A setpoint above the drive limit on one leg is clamped on that leg only and
+// raises the one clamp bit; exactly at the limit it is not clamped.
+TEST(BilateralPlc, AClampOnOneLegIsThatLegsAndSetsTheOneBit) {
+  test::TwoLegPlc plc = two_leg_plc();
+  const double max_n = plc.leg(kRightLeg).config().max_tension_n;
+  BasicFeedbackBlock<double> fb;
+  ASSERT_EQ(plc.write_command(torque_command(0b11, max_n, max_n), Deadline{}),
+            TransportStatus::kOk);
+  ASSERT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  EXPECT_FALSE(plc.setpoint_clamped());
+  EXPECT_EQ(fb.status_word & plc_status::kSetpointClamped, 0);
+  ASSERT_EQ(plc.write_command(torque_command(0b11, 50, max_n + 1, 2), Deadline{}),
+            TransportStatus::kOk);
+  ASSERT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  EXPECT_TRUE(plc.setpoint_clamped());
+  EXPECT_NE(fb.status_word & plc_status::kSetpointClamped, 0);
+  EXPECT_EQ(plc.leg(kLeftLeg).applied_tensions_n(), test::TwoLegPlc::Ropes::Constant(50));
+  EXPECT_EQ(plc.leg(kRightLeg).applied_tensions_n(), test::TwoLegPlc::Ropes::Constant(max_n));
+}
+
+// NaN on the right leg's hip angle makes the block undecodable (kBadBlock,
+// the caller's block untouched); the next block is good again.
+TEST(BilateralPlc, NanOnTheRightLegsAngleIsABadBlockOnce) {
+  test::TwoLegPlc plc = two_leg_plc();
+  BasicFeedbackBlock<double> fb;
+  ASSERT_EQ(plc.write_command(torque_command(0b11, 50, 50), Deadline{}), TransportStatus::kOk);
+  ASSERT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  const BasicFeedbackBlock<double> before = fb;
+  plc.inject_nan(1, kRightLeg);
+  EXPECT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kBadBlock);
+  EXPECT_EQ(fb.cycle_counter, before.cycle_counter);
+  EXPECT_EQ(plc.read_feedback(fb, Deadline{}), TransportStatus::kOk);
+  EXPECT_TRUE(fb.leg[1].joint_angle_rad.allFinite());
+}
+
+// Each leg of the two-leg stand-in is the one-leg stand-in of that leg's
+// config fed that leg's tensions: angles, velocities and rope forces bit for
+// bit over 2000 periods of different, time-varying tensions.
+TEST(BilateralPlc, EachLegIsTheOneLegPlcOfItsConfig) {
+  const test::Gait gait = presets::paper_gait<double>();
+  RigLeg light;
+  light.leg = LegParameters<double>::from_anthropometry(1.60, 50.0);
+  const std::array<SimulatedPlcConfig<double>, 2> cfg{
+      BilateralRig<Rlc>::plc_config(gait, {}, 0.0),
+      BilateralRig<Rlc>::plc_config(gait, light, 0.5)};
+  test::TwoLegPlc both(cfg, {});
+  SimulatedPlc<double> left(cfg[0]), right(cfg[1]);
+  BasicFeedbackBlock<double> fb2, fl, fr;
+  for (int k = 0; k < 2000; ++k) {
+    const double a = 40 + 20 * std::sin(0.01 * k), b = 45 + 25 * std::cos(0.013 * k);
+    BasicCommandBlock<double> c = torque_command(0b11, a, b, k + 1);
+    c.tension_n[0][2] = a + 5;
+    c.tension_n[1][4] = b - 5;
+    BasicCommandBlock<double> cl = c, cr = c;
+    cl.leg_enable_mask = 1;
+    cr.leg_enable_mask = 1;
+    cr.tension_n[0] = c.tension_n[1];
+    ASSERT_EQ(both.write_command(c, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(left.write_command(cl, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(right.write_command(cr, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(both.read_feedback(fb2, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(left.read_feedback(fl, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(right.read_feedback(fr, Deadline{}), TransportStatus::kOk);
+    ASSERT_EQ(fb2.leg[0].joint_angle_rad, fl.leg[0].joint_angle_rad) << k;
+    ASSERT_EQ(fb2.leg[0].joint_velocity_rad_s, fl.leg[0].joint_velocity_rad_s) << k;
+    ASSERT_EQ(fb2.leg[1].joint_angle_rad, fr.leg[0].joint_angle_rad) << k;
+    ASSERT_EQ(fb2.leg[1].joint_velocity_rad_s, fr.leg[0].joint_velocity_rad_s) << k;
+    ASSERT_EQ(fb2.leg[1].rope_force_n, fr.leg[0].rope_force_n) << k;
+    ASSERT_EQ(fb2.leg[1].rope_length_m, fr.leg[0].rope_length_m) << k;
+  }
+  EXPECT_GT((both.leg(kLeftLeg).position_rad() - both.leg(kRightLeg).position_rad()).norm(), 0.01);
+}
