@@ -532,3 +532,30 @@ TEST(BilateralPlc, EachLegIsTheOneLegPlcOfItsConfig) {
   }
   EXPECT_GT((both.leg(kLeftLeg).position_rad() - both.leg(kRightLeg).position_rad()).norm(), 0.01);
 }
+
+// One program, one period: legs of different periods are refused naming the
+// leg; the same period (and leg 0's own bad period, its own field) as before.
+TEST(BilateralPlc, LegsOfDifferentPeriodsAreRefusedNamingTheLeg) {
+  const test::Gait gait = presets::paper_gait<double>();
+  std::array<SimulatedPlcConfig<double>, 2> cfg{BilateralRig<Rlc>::plc_config(gait, {}, 0.0),
+                                                BilateralRig<Rlc>::plc_config(gait, {}, 0.5)};
+  EXPECT_NO_THROW(test::TwoLegPlc(cfg, {}));
+  cfg[1].period_s = 0.002;
+  try {
+    test::TwoLegPlc plc(cfg, {});
+    ADD_FAILURE() << "legs of 1 ms and 2 ms accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulated_plc.leg[1].period_s"), std::string::npos)
+        << e.what();
+  }
+  cfg[1].period_s = cfg[0].period_s;
+  cfg[0].period_s = -1;
+  try {
+    test::TwoLegPlc plc(cfg, {});
+    ADD_FAILURE() << "a negative period accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("simulated_plc.period_s"), std::string::npos) << what;
+    EXPECT_EQ(what.find("leg[1]"), std::string::npos) << what;
+  }
+}

@@ -61,6 +61,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <utility>
 
 namespace rlc {
@@ -89,10 +90,11 @@ class SimulatedPlc {
     build_feedback_bytes();
   }
 
-  /// Every leg its config and disturbance (ConfigError naming the field).
+  /// Every leg its config and disturbance (ConfigError naming the field; the
+  /// legs share the program's period, so every period_s must be leg 0's).
   SimulatedPlc(const std::array<Config, Legs>& configs,
                const std::array<Disturbance, Legs>& disturbances)
-      : legs_(make_legs(configs, disturbances, std::make_index_sequence<Legs>{})) {
+      : legs_(make_legs(same_period(configs), disturbances, std::make_index_sequence<Legs>{})) {
     build_feedback_bytes();
   }
 
@@ -289,6 +291,16 @@ class SimulatedPlc {
   bool setpoint_clamped() const noexcept { return clamped_; }
 
  private:
+  static const std::array<Config, Legs>& same_period(const std::array<Config, Legs>& c) {
+    c[0].validate();  // leg 0's own errors first, by their own field
+    for (std::size_t k = 1; k < c.size(); ++k)
+      if (!(c[k].period_s == c[0].period_s))
+        detail::throw_config_error("simulated_plc.leg[" + std::to_string(k) + "].period_s",
+                                   c[k].period_s,
+                                   "must equal leg[0].period_s (one PLC program, one period)");
+    return c;
+  }
+
   template <std::size_t... I>
   static std::array<Leg, Legs> make_legs(const std::array<Config, Legs>& c,
                                          const std::array<Disturbance, Legs>& d,
