@@ -55,6 +55,7 @@ extern "C" void on_signal(int) {
 }
 
 struct CycleRow {
+  int leg;  // 0 (left) or 1 (right); a one-leg session has leg 0 only
   std::int64_t cycle;
   SessionState state;
   std::array<double, kJointsPerLeg> rms_rad;
@@ -72,7 +73,8 @@ struct Options {
 
 // The operator's side, the same for the stub and the PLC: start at once (after
 // one fault reset of the PLC when --reset-plc-fault), soft stop after `cycles`
-// training cycles (or on Ctrl-C), record each cycle, save the profile.
+// training cycles of every leg (or on Ctrl-C), record each leg's cycles, save
+// the profiles.
 class Operator {
  public:
   Operator(int cycles, bool reset_plc_fault, std::optional<double> speed)
@@ -95,12 +97,18 @@ class Operator {
       if (started_ && speed_) (void)s.post({K::kSetSpeed, *speed_, 3});
     }
     (void)s.save_profile_if_ready();  // after every completed training cycle
-    if (st.cycles_completed > seen_) {
-      seen_ = st.cycles_completed;
-      rows_.push_back({st.cycles_completed, st.last_cycle_state, st.last_cycle_rms_rad});
-      if (st.last_cycle_state == SessionState::kTraining) ++trained_;
+    int trained = cycles_;
+    for (int i = 0; i < st.legs; ++i) {
+      const SessionLegStatus& l = st.leg[std::size_t(i)];
+      auto& seen = seen_[std::size_t(i)];
+      if (l.cycles_completed > seen) {
+        seen = l.cycles_completed;
+        rows_.push_back({i, l.cycles_completed, l.last_cycle_state, l.last_cycle_rms_rad});
+        if (l.last_cycle_state == SessionState::kTraining) ++trained_[std::size_t(i)];
+      }
+      trained = std::min(trained, trained_[std::size_t(i)]);
     }
-    const bool want_stop = trained_ >= cycles_ || g_interrupted.load();
+    const bool want_stop = trained >= cycles_ || g_interrupted.load();
     if (want_stop && !stop_sent_ &&
         (st.state == SessionState::kTraining || st.state == SessionState::kSoftStart))
       stop_sent_ = s.post({K::kSoftStop, 0, 2}) == CommandStatus::kOk;
@@ -124,8 +132,8 @@ class Operator {
   std::optional<double> speed_;
   bool started_{false}, reset_sent_{false}, over_{false};
   std::uint64_t handled_before_reset_{0};
-  std::int64_t seen_{0};
-  int trained_{0};
+  std::array<std::int64_t, kMaxLegs> seen_{};
+  std::array<int, kMaxLegs> trained_{};
   bool stop_sent_{false};
   std::vector<CycleRow> rows_;
 };
@@ -133,19 +141,24 @@ class Operator {
 json to_json(const SessionStatus& st, const Operator& op, const Scenario& sc, bool real,
              const std::string& realtime) {
   json cycles = json::array();
-  for (const auto& r : op.rows())
-    cycles.push_back({{"cycle", r.cycle},
-                      {"state", to_string(r.state)},
-                      {"pos_rms_rad", {r.rms_rad[0], r.rms_rad[1]}}});
+  for (const auto& r : op.rows()) {
+    json row = {{"cycle", r.cycle},
+                {"state", to_string(r.state)},
+                {"pos_rms_rad", {r.rms_rad[0], r.rms_rad[1]}}};
+    if (st.legs > 1) row["leg"] = to_string(LegSide(r.leg));
+    cycles.push_back(row);
+  }
   json fault = nullptr;
   if (st.fault_reason != FaultReason::kNone)
     fault = {{"reason", to_string(st.fault_reason)},
              {"message", st.fault().message()},
-             {"time_s", st.fault_time_s}};
+             {"time_s", st.fault_time_s},
+             {"leg", st.legs > 1 ? json(to_string(LegSide(st.fault_leg))) : json(nullptr)}};
   return {{"transport", real ? "s7" : "simulated"},
           {"timing", real ? "real_time" : "simulated_time"},
           {"dt_s", sc.simulation.dt_s},
           {"controller", sc.controller.type},
+          {"legs", st.legs},
           {"state", to_string(st.state)},
           {"cycles", cycles},
           {"tension_n", {{"min", st.min_tension_n}, {"max", st.max_tension_n}}},
@@ -169,10 +182,15 @@ void print_text(const SessionStatus& st, const Operator& op, const Scenario& sc,
               std::string(controller_label(sc.controller.type)).c_str(),
               std::string(to_string(st.state)).c_str(), static_cast<unsigned long long>(st.period),
               sc.simulation.dt_s * 1e3);
-  std::printf("%5s  %-10s | %9s %9s   RMS of theta - theta_d [deg]\n", "cycle", "state", "hip",
-              "knee");
+  const bool two = st.legs > 1;
+  std::printf("%5s  %s%-10s | %9s %9s   RMS of theta - theta_d [deg]\n", "cycle",
+              two ? "leg    " : "", "state", "hip", "knee");
   for (const auto& r : op.rows())
-    std::printf("%5lld  %-10s | %9.5f %9.5f\n", static_cast<long long>(r.cycle),
+    std::printf("%5lld  %s%-10s | %9.5f %9.5f\n", static_cast<long long>(r.cycle),
+                two ? (std::string(to_string(LegSide(r.leg))) +
+                       std::string(7 - to_string(LegSide(r.leg)).size(), ' '))
+                          .c_str()
+                    : "",
                 std::string(to_string(r.state)).c_str(), rad_to_deg(r.rms_rad[0]),
                 rad_to_deg(r.rms_rad[1]));
   std::printf(
@@ -185,7 +203,9 @@ void print_text(const SessionStatus& st, const Operator& op, const Scenario& sc,
               st.max_tension_n, sc.tension_limits().min_n.minCoeff(),
               sc.tension_limits().max_n.maxCoeff());
   if (!timing.empty()) std::printf("%s\n", timing.c_str());
-  if (st.profile_loaded) std::printf("profile: loaded %s\n", o.profile.c_str());
+  if (st.leg[0].profile_loaded)
+    std::printf("profile: loaded %s%s\n", o.profile.c_str(),
+                two ? " (one file per leg: .left, .right before the extension)" : "");
 }
 
 template <typename Session>
@@ -201,19 +221,27 @@ int report(Session& s, const Operator& op, const Scenario& sc, const Options& o,
   s.close();  // saves the profile (atomically), completes and renames the log
   if (!o.out_dir.empty()) {
     std::ostringstream csv;
-    csv << "cycle,state,hip_rms_rad,knee_rms_rad\n";
+    const bool two = st.legs > 1;  // a leg column only when there are two
+    csv << (two ? "cycle,leg,state,hip_rms_rad,knee_rms_rad\n"
+                : "cycle,state,hip_rms_rad,knee_rms_rad\n");
     csv.precision(10);
-    for (const auto& r : op.rows())
-      csv << r.cycle << ',' << to_string(r.state) << ',' << r.rms_rad[0] << ',' << r.rms_rad[1]
-          << '\n';
+    for (const auto& r : op.rows()) {
+      csv << r.cycle << ',';
+      if (two) csv << to_string(LegSide(r.leg)) << ',';
+      csv << to_string(r.state) << ',' << r.rms_rad[0] << ',' << r.rms_rad[1] << '\n';
+    }
     examples::write_file(std::filesystem::path(o.out_dir) / "session_cycles.csv", csv.str());
     if (!o.json) std::printf("wrote %s/session_log.csv, session_cycles.csv\n", o.out_dir.c_str());
   }
   if (!o.json && !o.profile.empty() && st.profiles_ready > 0)
     std::printf("saved profile %s\n", o.profile.c_str());
   if (st.state == SessionState::kFault) {
-    std::fprintf(stderr, "plc_loop: fault at t = %.4f s (period %lld): %s\n", st.fault_time_s,
-                 static_cast<long long>(st.fault_period), st.fault().message().c_str());
+    const std::string leg = st.legs > 1 && st.fault_leg >= 0
+                                ? ", " + std::string(to_string(LegSide(st.fault_leg))) + " leg"
+                                : "";
+    std::fprintf(stderr, "plc_loop: fault at t = %.4f s (period %lld%s): %s\n", st.fault_time_s,
+                 static_cast<long long>(st.fault_period), leg.c_str(),
+                 st.fault().message().c_str());
     return 1;
   }
   if (st.state == SessionState::kIdle && st.idle_written) {
@@ -250,7 +278,8 @@ int run_session(int argc, char** argv) {
                     "the supervised therapy session (soft start, training, soft stop) through "
                     "the S7 data blocks");
   auto& app = cli.app();
-  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false,
+                                             examples::ScenarioLegs::kEither);
   Options o;
   std::string host;
   int port = 0, rack = 0, slot = 0, db_command = 0, db_feedback = 0;
@@ -370,16 +399,32 @@ int run_session(int argc, char** argv) {
   Operator op(o.cycles, o.reset_plc_fault,
               speed_opt->count() > 0 ? std::optional<double>(o.speed) : std::nullopt);
 
+  // One leg or both: the same session, operator and report.
+  const auto with_any_session = [&](auto& transport, auto&& f) {
+    return sc.is_bilateral() ? with_bilateral_session(sc, transport, cfg, f)
+                             : with_session(sc, transport, cfg, f);
+  };
   if (!real) {  // the stub: this thread steps the session and plays the operator
-    SimulatedPlc<double, ScenarioDisturbance> plc(simulated_plc_config(sc), sc.disturbance_model());
-    return with_session(sc, plc, cfg, [&](auto& s) {
-      op.poll(s);
-      while (!op.over()) {
-        (void)s.step();
+    const auto stub = [&](auto& plc) {
+      return with_any_session(plc, [&](auto& s) {
         op.poll(s);
-      }
-      return report(s, op, sc, o, false, "");
-    });
+        while (!op.over()) {
+          // Simulated time runs faster than the log's writer (two legs twice
+          // as fast): wait for it rather than drop rows.
+          while (s.log() && s.log()->queued() > s.log()->capacity() / 2)
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+          (void)s.step();
+          op.poll(s);
+        }
+        return report(s, op, sc, o, false, "");
+      });
+    };
+    if (sc.is_bilateral()) {
+      auto plc = bilateral_simulated_plc(sc);
+      return stub(plc);
+    }
+    SimulatedPlc<double, ScenarioDisturbance> plc(simulated_plc_config(sc), sc.disturbance_model());
+    return stub(plc);
   }
   S7TransportConfig s7 = sc.s7_transport_config();
   s7.await_echo = o.await_echo;
@@ -390,7 +435,7 @@ int run_session(int argc, char** argv) {
                  unsigned(s7c.client.port), std::string(to_string(st)).c_str());
     return 1;
   }
-  return with_session(sc, plc, cfg, [&](auto& s) {
+  return with_any_session(plc, [&](auto& s) {
     op.poll(s);
     RunnerConfig runner;
     runner.period = std::chrono::nanoseconds(std::llround(sc.simulation.dt_s * 1e9));

@@ -122,7 +122,7 @@ rlc_cli_case(plc_loop.session_guidance_above_one_refused 2 "session.guidance = 1
 rlc_cli_scenario(session_unknown_key "[session]\nramp = 2.0")
 rlc_cli_case(plc_loop.session_unknown_key_refused 2 "session_unknown_key.toml:[0-9]+:[0-9]+: .*ramp" - plc_loop --scenario ${cli_dir}/session_unknown_key.toml)
 # A tool never runs part of a scenario: the one-leg tools refuse two legs.
-foreach(exe paper_reproduction patient_sweep rope_tensions plc_loop mujoco_plant virtual_s7_1200)
+foreach(exe paper_reproduction patient_sweep rope_tensions mujoco_plant virtual_s7_1200)
   rlc_cli_case(${exe}.two_legs_refused 2 "bilateral.toml' is a two-leg scenario .*this tool runs one leg" - ${exe} --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml)
 endforeach()
 # The gait is the two legs' one gait: gait_trajectory takes either.
@@ -154,3 +154,8 @@ if(TARGET ${pr})
   set_tests_properties(cli.${pr}.no_room cli.${pr}.trace_every cli.${pr}.no_trace
                        PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+# plc_loop runs both legs of a bilateral scenario (the cycle table has a leg
+# column), and refuses what a two-leg session cannot honour.
+rlc_cli_case(plc_loop.two_legs_train 0 "^ +2  right  training " - plc_loop --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml --cycles 2 --ramp-s 1)
+rlc_cli_scenario(two_legs_predicted "[patient.left]\nmass_kg = 65.0\n[patient.right]\n[loop]\nprediction_horizon_s = 0.002")
+rlc_cli_case(plc_loop.two_legs_prediction_refused 2 "loop.prediction_horizon_s = 0.002: the state predictor models one leg" - plc_loop --scenario ${cli_dir}/two_legs_predicted.toml)

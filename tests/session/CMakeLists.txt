@@ -5,6 +5,10 @@ if(TARGET rlc::scenario)
                LABELS session
                LIBS rlc::scenario PROPERTIES TIMEOUT 600)
   target_compile_options(test_session PRIVATE ${RLC_OPTIMISED})
+  # Both legs in one session, on the two-leg stand-in (labels bilateral and session).
+  rlc_add_test(test_bilateral_session SOURCES test_bilateral_session.cpp LABELS bilateral session
+               LIBS rlc::scenario PROPERTIES TIMEOUT 300)
+  target_compile_options(test_bilateral_session PRIVATE ${RLC_OPTIMISED})
   # The PLC's side of the contract, in process (labels plc and session).
   rlc_add_test(test_session_plc SOURCES test_session_plc.cpp LABELS plc session
                LIBS rlc::scenario PROPERTIES TIMEOUT 300)

@@ -32,15 +32,20 @@ inline OperatorCommand command(OperatorCommandKind k, double value = 0, std::uin
   return {k, value, id};
 }
 
-/// with_session for the scenario's RLC (the body is compiled for it only).
-template <typename F>
-void with_rlc_session(const Scenario& sc, Plc& plc, const SessionConfig& cfg, F&& f) {
-  with_session(sc, plc, cfg, [&](auto& s) {
+/// with_session (with_bilateral_session on a two-leg stub) for the
+/// scenario's RLC (the body is compiled for it only).
+template <typename AnyPlc, typename F>
+void with_rlc_session(const Scenario& sc, AnyPlc& plc, const SessionConfig& cfg, F&& f) {
+  const auto rlc_only = [&](auto& s) {
     if constexpr (std::remove_reference_t<decltype(s)>::kLearns)
       f(s);
     else
       FAIL() << "controller.type " << sc.controller.type << " is not the RLC";
-  });
+  };
+  if constexpr (AnyPlc::kLegs == 2)
+    with_bilateral_session(sc, plc, cfg, rlc_only);
+  else
+    with_session(sc, plc, cfg, rlc_only);
 }
 
 /// Steps until pred(step) holds or `max_periods` ran; returns the periods run

@@ -256,15 +256,15 @@ TEST(SessionPlc, ProfileIsSavedAtEveryCompletedTrainingCycle) {
   test::with_rlc_session(sc, plc, cfg, [&](auto& s) {
     ASSERT_TRUE(start_training(s));
     int saved = 0;
-    std::int64_t seen = s.status().cycles_completed;
+    std::int64_t seen = s.status().leg[0].cycles_completed;
     while (saved < 3) {
       ASSERT_EQ(s.step().state, SessionState::kTraining);
       const auto st = s.status();
-      if (st.cycles_completed == seen) {
+      if (st.leg[0].cycles_completed == seen) {
         EXPECT_FALSE(s.save_profile_if_ready());
         continue;
       }
-      seen = st.cycles_completed;
+      seen = st.leg[0].cycles_completed;
       ASSERT_TRUE(s.save_profile_if_ready());
       const LearnedProfile p = load_profile(cfg.profile_path);
       const auto& k = s.controller().disturbance_learner().coefficients();

@@ -324,12 +324,12 @@ SessionRun run_session(double dt_s, const vp::LinkTiming& link, int cycles,
         std::printf("fault: %s\n", st.fault().message().c_str());
         break;
       }
-      if (st.cycles_completed > seen) {
-        seen = st.cycles_completed;
-        if (st.last_cycle_state == rlc::SessionState::kTraining) {
+      if (st.leg[0].cycles_completed > seen) {
+        seen = st.leg[0].cycles_completed;
+        if (st.leg[0].last_cycle_state == rlc::SessionState::kTraining) {
           ++out.trained;
-          out.rms_deg[0] = st.last_cycle_rms_rad[0] * 180.0 / M_PI;
-          out.rms_deg[1] = st.last_cycle_rms_rad[1] * 180.0 / M_PI;
+          out.rms_deg[0] = st.leg[0].last_cycle_rms_rad[0] * 180.0 / M_PI;
+          out.rms_deg[1] = st.leg[0].last_cycle_rms_rad[1] * 180.0 / M_PI;
           out.per_cycle.push_back({out.rms_deg[0], out.rms_deg[1]});
         }
       }
@@ -455,7 +455,7 @@ RestOscillation rest_oscillation(double horizon_s, std::uint64_t seed) {
         out.fault = st.fault().message();
         break;
       }
-      if (!stopping && st.cycles_completed >= 2) {
+      if (!stopping && st.leg[0].cycles_completed >= 2) {
         (void)s.handle({rlc::OperatorCommandKind::kSoftStop, 0, 0});
         stopping = true;
       }

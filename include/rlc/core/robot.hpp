@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -58,6 +59,25 @@ inline constexpr int kRightLeg = leg_index(LegSide::kRight);  ///< leg 1
 /// into the other leg is refused as a patient mismatch (learned_profile.hpp).
 [[nodiscard]] inline std::string leg_profile_id(std::string_view patient_id, LegSide s) {
   return std::string(patient_id).append("/").append(to_string(s));
+}
+
+/// The prefix that names a leg's field in a ConfigError: "" when `legs` is 1
+/// (a one-leg robot has no sides), else "bilateral.left." / "bilateral.right.".
+[[nodiscard]] inline std::string leg_field_prefix(int legs, int leg) {
+  if (legs <= 1) return {};
+  return "bilateral." + std::string(to_string(static_cast<LegSide>(leg))) + ".";
+}
+
+/// The file a leg's learned profile lives in: `path` itself with one leg, else
+/// the side before the extension ("p/anna.profile" → "p/anna.left.profile"),
+/// so each leg of a bilateral session keeps its own learned state.
+[[nodiscard]] inline std::string leg_profile_path(const std::string& path, int legs, int leg) {
+  if (legs <= 1 || path.empty()) return path;
+  const std::filesystem::path p(path);
+  std::filesystem::path out = p.parent_path();
+  out /= p.stem().string() + "." + std::string(to_string(static_cast<LegSide>(leg))) +
+         p.extension().string();
+  return out.string();
 }
 
 }  // namespace rlc

@@ -157,6 +157,7 @@ class ControlLoop {
   using Channel = LegChannel<Controller, TensionSolver, Supervisor>;
   using Controllers = std::array<std::reference_wrapper<Controller>, Legs>;
   using Solvers = std::array<std::reference_wrapper<const TensionSolver>, Legs>;
+  static constexpr int kLegs = Legs;
 
   // Controller, solver and supervisor are checked by LegChannel.
   static_assert(Legs >= 1 && Legs <= kMaxLegs, "the blocks carry 1 or 2 legs");
@@ -330,15 +331,7 @@ class ControlLoop {
     }
     return c;
   }
-  /// "" with one leg, else "bilateral.left." / "bilateral.right.".
-  static std::string leg_prefix(int i) {
-    if constexpr (Legs == 1) {
-      (void)i;
-      return {};
-    } else {
-      return "bilateral." + std::string(to_string(LegSide(i))) + ".";
-    }
-  }
+  static std::string leg_prefix(int i) { return leg_field_prefix(Legs, i); }
   template <std::size_t... I>
   static std::array<Channel, Legs> make_channels(const Controllers& controllers,
                                                  const Solvers& solvers,

@@ -11,11 +11,15 @@
 // fsync and the close succeeded, so a file under the final name is always
 // complete; a failed log keeps the .partial name and close() says why.
 //
-// Columns (SI units, joint order hip, knee; ropes 0..5 of leg 0):
-//   period, time_s, phase, state, theta_{hip,knee}_rad, dtheta_{hip,knee}_rad_s,
+// Columns (SI units, joint order hip, knee; ropes 0..5 of the leg):
+//   period, time_s, phase, state, <leg>, read_status, write_status, fault_reason
+// where <leg> is theta_{hip,knee}_rad, dtheta_{hip,knee}_rad_s,
 //   theta_d_{hip,knee}_rad, e_f_{hip,knee}_rad, tau_{hip,knee}_nm,
-//   tension_{0..5}_n, safe_output, loop_status, control_status,
-//   tension_status, read_status, write_status, fault_reason
+//   tension_{0..5}_n, safe_output, loop_status, control_status, tension_status
+// once for a one-leg session, and for two legs once per leg with its side as
+// prefix (left_theta_hip_rad, …, right_tension_status). `phase` is the gait
+// clock's (the left leg's; the right leg walks at phase + its offset), and
+// fault_reason the session's latched fault (the leg that latched it first).
 // Statuses are written by name (to_string of their enums); a gap in `period`
 // is where records were dropped.
 #pragma once
@@ -23,7 +27,8 @@
 #include "rlc/cable/tension_result.hpp"
 #include "rlc/control/types.hpp"
 #include "rlc/core/robot.hpp"
-#include "rlc/loop/control_loop.hpp"
+#include "rlc/core/validation.hpp"
+#include "rlc/loop/loop_report.hpp"
 #include "rlc/safety/fault.hpp"
 #include "rlc/session/session_state.hpp"
 #include "rlc/session/spsc_ring.hpp"
@@ -45,22 +50,49 @@
 
 namespace rlc {
 
-/// One period of the session, as logged (double whatever the controller's Scalar).
-struct SessionLogRecord {
-  std::uint64_t period{0};
-  double time_s{0};
-  double phase{0};
+/// One leg in one period, as logged.
+struct SessionLogLeg {
   std::array<double, kJointsPerLeg> position_rad{};
   std::array<double, kJointsPerLeg> velocity_rad_s{};
   std::array<double, kJointsPerLeg> desired_position_rad{};
   std::array<double, kJointsPerLeg> e_f_rad{};
   std::array<double, kJointsPerLeg> torque_nm{};
   std::array<double, kRopesPerLeg> tension_n{};
-  std::uint8_t state{0};
   std::uint8_t safe_output{0};
   std::uint8_t loop_status{0};
   std::uint8_t control_status{0};
   std::uint8_t tension_status{0};
+
+  /// The leg's columns of one period's report.
+  template <typename Scalar>
+  static SessionLogLeg of(const LoopReport<Scalar>& r) noexcept {
+    SessionLogLeg l;
+    for (std::size_t j = 0; j < std::size_t(kJointsPerLeg); ++j) {
+      const auto i = Eigen::Index(j);
+      l.position_rad[j] = double(r.position_rad[i]);
+      l.velocity_rad_s[j] = double(r.velocity_rad_s[i]);
+      l.desired_position_rad[j] = double(r.desired_position_rad[i]);
+      l.e_f_rad[j] = double(r.e_f_rad[i]);
+      l.torque_nm[j] = double(r.torque_nm[i]);
+    }
+    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
+      l.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    l.safe_output = r.safe_output;
+    l.loop_status = static_cast<std::uint8_t>(r.status);
+    l.control_status = static_cast<std::uint8_t>(r.control_status);
+    l.tension_status = static_cast<std::uint8_t>(r.tension_status);
+    return l;
+  }
+};
+
+/// One period of the session, as logged (double whatever the controller's
+/// Scalar); legs beyond the log's leg count are not written.
+struct SessionLogRecord {
+  std::uint64_t period{0};
+  double time_s{0};
+  double phase{0};
+  std::uint8_t state{0};
+  std::array<SessionLogLeg, kMaxLegs> leg{};
   std::uint8_t read_status{0};
   std::uint8_t write_status{0};
   std::uint8_t fault_reason{0};
@@ -76,19 +108,17 @@ class SessionLog {
  public:
   /// Opens PATH.partial (SessionLogError naming the path and the OS reason),
   /// writes the header and starts the writer thread. `capacity`: records the
-  /// ring holds (power of two; 2^14 ≈ 16 s at 1 kHz).
-  SessionLog(std::string path, std::size_t capacity = std::size_t(1) << 14)
+  /// ring holds (power of two; 2^14 ≈ 16 s at 1 kHz). `legs`: 1 or 2 (ConfigError).
+  SessionLog(std::string path, std::size_t capacity = std::size_t(1) << 14, int legs = 1)
       : path_(std::move(path)),
         partial_(path_ + ".partial"),
-        ring_(capacity, "session.log_capacity") {
+        ring_(capacity, "session.log_capacity"),
+        legs_(legs) {
+    if (legs < 1 || legs > kMaxLegs)
+      detail::throw_config_error("session.log_legs", legs, "must be 1 or 2");
     fd_ = ::open(partial_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) fail("cannot create", errno);
-    write_text(
-        "period,time_s,phase,state,theta_hip_rad,theta_knee_rad,dtheta_hip_rad_s,"
-        "dtheta_knee_rad_s,theta_d_hip_rad,theta_d_knee_rad,e_f_hip_rad,e_f_knee_rad,"
-        "tau_hip_nm,tau_knee_nm,tension_0_n,tension_1_n,tension_2_n,tension_3_n,tension_4_n,"
-        "tension_5_n,safe_output,loop_status,control_status,tension_status,read_status,"
-        "write_status,fault_reason\n");
+    write_text(header(legs).c_str());
     if (error_ != 0) {
       ::close(fd_);
       fd_ = -1;
@@ -151,6 +181,27 @@ class SessionLog {
   static constexpr std::chrono::milliseconds kSyncInterval{500};
   const std::string& path() const noexcept { return path_; }
   std::size_t capacity() const noexcept { return ring_.capacity(); }
+  /// Records queued, not yet taken by the writer (a stepper in simulated
+  /// time waits on it so that it never outruns the disk: log_backlog()).
+  std::size_t queued() const noexcept { return ring_.size(); }
+  int legs() const noexcept { return legs_; }
+
+  /// The header line (with its newline) of a log of `legs` legs.
+  static std::string header(int legs) {
+    static constexpr const char* kLegColumns[] = {
+        "theta_hip_rad",   "theta_knee_rad",   "dtheta_hip_rad_s", "dtheta_knee_rad_s",
+        "theta_d_hip_rad", "theta_d_knee_rad", "e_f_hip_rad",      "e_f_knee_rad",
+        "tau_hip_nm",      "tau_knee_nm",      "tension_0_n",      "tension_1_n",
+        "tension_2_n",     "tension_3_n",      "tension_4_n",      "tension_5_n",
+        "safe_output",     "loop_status",      "control_status",   "tension_status"};
+    std::string h = "period,time_s,phase,state";
+    for (int i = 0; i < legs; ++i) {
+      const std::string prefix =
+          legs == 1 ? "" : std::string(to_string(static_cast<LegSide>(i))) + "_";
+      for (const char* c : kLegColumns) h.append(",").append(prefix).append(c);
+    }
+    return h + ",read_status,write_status,fault_reason\n";
+  }
 
  private:
   [[noreturn]] void fail(const char* what, int err) const {
@@ -223,8 +274,8 @@ class SessionLog {
   static std::string_view state_name(const SessionLogRecord& r) noexcept {
     return to_string(static_cast<SessionState>(r.state));
   }
-  static void append(std::string& out, const SessionLogRecord& r) {
-    char buf[640];
+  void append(std::string& out, const SessionLogRecord& r) const {
+    char buf[1536];
     int len = std::snprintf(buf, sizeof buf, "%llu,%.9g,%.9g,%.*s",
                             static_cast<unsigned long long>(r.period), r.time_s, r.phase,
                             int(state_name(r).size()), state_name(r).data());
@@ -235,14 +286,17 @@ class SessionLog {
       len +=
           std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%.*s", int(s.size()), s.data());
     };
-    for (const auto* a :
-         {&r.position_rad, &r.velocity_rad_s, &r.desired_position_rad, &r.e_f_rad, &r.torque_nm})
-      for (double v : *a) num(v);
-    for (double v : r.tension_n) num(v);
-    len += std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%d", int(r.safe_output));
-    name(to_string(static_cast<LoopStatus>(r.loop_status)));
-    name(to_string(static_cast<ControlStatus>(r.control_status)));
-    name(to_string(static_cast<TensionStatus>(r.tension_status)));
+    for (int i = 0; i < legs_; ++i) {
+      const SessionLogLeg& l = r.leg[std::size_t(i)];
+      for (const auto* a :
+           {&l.position_rad, &l.velocity_rad_s, &l.desired_position_rad, &l.e_f_rad, &l.torque_nm})
+        for (double v : *a) num(v);
+      for (double v : l.tension_n) num(v);
+      len += std::snprintf(buf + len, sizeof buf - std::size_t(len), ",%d", int(l.safe_output));
+      name(to_string(static_cast<LoopStatus>(l.loop_status)));
+      name(to_string(static_cast<ControlStatus>(l.control_status)));
+      name(to_string(static_cast<TensionStatus>(l.tension_status)));
+    }
     name(to_string(static_cast<TransportStatus>(r.read_status)));
     name(to_string(static_cast<TransportStatus>(r.write_status)));
     name(to_string(static_cast<FaultReason>(r.fault_reason)));
@@ -253,6 +307,7 @@ class SessionLog {
   std::string path_;
   std::string partial_;
   SpscRing<SessionLogRecord> ring_;
+  int legs_{1};
   int fd_{-1};
   int error_{0};  // writer thread until join, then close()
   bool closed_ok_{false};

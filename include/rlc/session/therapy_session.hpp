@@ -1,12 +1,14 @@
 // TherapySession: the composition root of everything that runs on the robot —
-// controller on a soft-start reference, bounded tension solver, ControlLoop,
-// LoopSafetySupervisor, operator mailbox, status snapshot, learned profile and
-// session log — and the owner of their lifecycle: one transition table
-// (state_machine.hpp) that every change of stage goes through (fire()).
+// for one leg or both, each leg's controller on a soft-start reference, its
+// bounded tension solver and safety supervisor, one ControlLoop, operator
+// mailbox, status snapshot, learned profiles and session log — and the owner
+// of their lifecycle: one transition table (state_machine.hpp) that every
+// change of stage goes through (fire()).
 //
-// Always supervised: the loop's supervisor is a LoopSafetySupervisor built from
-// the SupervisorConfig passed in (a scenario's [safety] table,
-// scenario/session.hpp); there is no constructor without one.
+// Always supervised: each leg's supervisor is a LoopSafetySupervisor built
+// from the SupervisorConfig passed in (a scenario's [safety] table,
+// scenario/session.hpp); there is no constructor without one, and the
+// session reaches the supervisors only through SessionSupervisors.
 //
 // Threads:
 //  - the real-time thread calls step() once per period (or run(), which paces
@@ -22,23 +24,27 @@
 // overrun, is late; late periods in a row for longer than max_late_s latch
 // kDeadlineMiss) → operator commands → state logic (hold, soft-start ramp,
 // guidance, learning) → ControlLoop::step → fault detection → ramp advance
-// and transitions → per-cycle RMS → log record → status snapshot.
+// and transitions → per-cycle RMS per leg → log record → status snapshot.
 //
-// Soft start blends from the MEASURED posture (the last feedback when the
-// ramp begins) onto the gait with the quintic smoothstep of soft_start.hpp;
-// the guidance (learned feed-forward and robust term) is ramped with it and
-// learning is frozen until the leg is on the gait. The ramp begins only when
-// the PLC has echoed a command the session wrote (LoopSafetySupervisor::
-// echo_seen): against a frozen PLC nothing but the preload ever goes out and
-// the stale-feedback watchdog latches the fault.
+// Soft start blends each leg from its MEASURED posture (the last feedback
+// when the ramp begins) onto the gait with the quintic smoothstep of
+// soft_start.hpp; both legs ramp on one GaitTransition, so they reach the
+// gait (and rest) in the same period. The guidance (learned feed-forward and
+// robust term) is ramped with it and learning is frozen until the legs are
+// on the gait. The ramp begins only when the PLC has echoed a command the
+// session wrote (LoopSafetySupervisor::echo_seen): against a frozen PLC
+// nothing but the preload ever goes out and the stale-feedback watchdog
+// latches the fault.
 //
-// Learned profile (RLC): loaded by the constructor when the file exists and
-// SessionConfig::fresh_start is false — refused whole (ProfileError naming
-// the mismatch) when it does not match the controller's gait, basis size or
-// joint count, or the patient id. On entering done or fault the real-time
-// thread copies k̂ and L̂ into a buffer allocated at construction; the
-// operator thread saves it with save_profile_if_ready() (temporary file +
-// rename: a crash never leaves a half-written profile).
+// Learned profiles (RLC): one per leg (leg_profile_path: the side before the
+// extension with two legs, its side in the patient id), loaded by the
+// constructor when the file exists and SessionConfig::fresh_start is false —
+// refused whole (ProfileError naming the mismatch) when it does not match the
+// controller's gait, basis size or joint count, or the patient id. At done,
+// at a fault and after every training cycle the real-time thread hands k̂ and
+// L̂ over (ProfileHandoff, buffers allocated at construction); the operator
+// thread saves them with save_profile_if_ready() (temporary file + rename: a
+// crash never leaves a half-written profile).
 #pragma once
 
 #include "rlc/cable/rope_geometry.hpp"
@@ -51,10 +57,13 @@
 #include "rlc/safety/loop_supervisor.hpp"
 #include "rlc/session/cycle_metrics.hpp"
 #include "rlc/session/deadline_monitor.hpp"
+#include "rlc/session/profile_handoff.hpp"
 #include "rlc/session/seqlock.hpp"
 #include "rlc/session/session_config.hpp"
 #include "rlc/session/session_log.hpp"
 #include "rlc/session/session_state.hpp"
+#include "rlc/session/session_status.hpp"
+#include "rlc/session/session_supervisors.hpp"
 #include "rlc/session/spsc_ring.hpp"
 #include "rlc/session/state_machine.hpp"
 
@@ -67,122 +76,107 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace rlc {
 
-/// What the operator sees, published once per period (trivially copyable).
-struct SessionStatus {
-  SessionState state{SessionState::kIdle};
-  std::uint64_t period{0};  ///< periods run
-  std::int64_t cycle{0};    ///< gait cycle
-  double phase{0}, time_s{0}, speed_factor{0}, target_speed{0}, guidance{0};
-  bool learning_frozen{true};
-  bool awaiting_echo{true};  ///< no command echoed by the PLC yet: preload only
-  bool profile_loaded{false};
-  std::int64_t cycles_completed{0};                        ///< gait cycles with an RMS below
-  std::array<double, kJointsPerLeg> last_cycle_rms_rad{};  ///< RMS of θ − θ_d over the last cycle
-  SessionState last_cycle_state{SessionState::kIdle};      ///< state at the end of that cycle
-  std::array<double, kRopesPerLeg> tension_n{};            ///< written last period (N)
-  double min_tension_n{0}, max_tension_n{0};  ///< over every rope and period so far (N)
-  FaultReason fault_reason{FaultReason::kNone};
-  int fault_index{-1}, fault_detail{0};
-  double fault_value{0}, fault_limit{0};
-  std::int64_t fault_period{-1};
-  double fault_time_s{0};  ///< gait clock time of the period that latched
-  std::uint64_t late_periods{0}, skipped_deadlines{0};
-  int consecutive_late{0};
-  double max_latency_ns{0};
-  std::uint32_t last_command_id{0};
-  OperatorCommandKind last_command{OperatorCommandKind::kStart};
-  CommandStatus last_command_status{CommandStatus::kOk};
-  std::uint64_t commands_handled{0};
-  std::uint64_t safe_output_periods{0};
-  std::uint64_t log_dropped{0};
-  LoopStatus last_loop_status{LoopStatus::kOk};
-  std::uint64_t profiles_ready{0};  ///< learned states handed to the operator thread
-  std::uint64_t torn_blocks{0};     ///< feedback blocks refused as torn (read across a PLC update)
-  std::uint64_t held_periods{0};    ///< periods that repeated the last command (missed echo)
-  bool plc_ready{false};            ///< referenced, drives enabled, no PLC fault (last feedback)
-  bool awaiting_plc{false};         ///< soft start waits for the PLC to be ready or to enter torque
-  std::uint16_t plc_status_word{0};  ///< of the last good feedback block
-  std::uint32_t plc_fault_bits{0};
-  PlcMode command_mode{PlcMode::kIdle};  ///< mode written last period
-  bool idle_written{false};              ///< the last command written had mode idle (and went out)
-
-  /// The latched fault as a FaultRecord (its message() for logs; allocates).
-  FaultRecord<double> fault() const {
-    return {fault_reason, fault_index, fault_value, fault_limit, fault_period, fault_detail};
-  }
-};
-
-/// One period as the session ran it.
-template <typename Scalar>
+/// One period as the session ran it: the loop's report (a LoopReport with
+/// one leg, a LegsReport with two), the state after the period, and whether
+/// the deadline accounting called it late.
+template <typename Report>
 struct SessionStep {
-  LoopReport<Scalar> loop;
-  SessionState state{SessionState::kIdle};  ///< after the period
-  bool late{false};                         ///< deadline accounting called it late
+  Report loop;
+  SessionState state{SessionState::kIdle};
+  bool late{false};
 };
 
 /// `Gait`: the gait trajectory (JointTrajectory). `Controller`: a
 /// JointController on SoftStartTrajectory<Scalar, 2, Gait>. `Solver`: a tension
 /// solver (bounded). `Transport`: PlcTransport (S7Transport, SimulatedPlc).
-template <typename Gait, typename Controller, typename Solver, typename Transport>
+/// `Legs`: 1, or 2 for both legs of the blocks (leg 0 left, leg 1 right):
+/// one stage, one soft start and stop for both (each leg from its own measured
+/// posture), one mailbox and one status; per leg a controller, solver, rope
+/// geometry, supervisor, cycle RMS and learned profile. A fault on one leg is
+/// a fault of the session: every leg gets the safe output in that period
+/// (ControlLoop) and the session enters fault.
+template <typename Gait, typename Controller, typename Solver, typename Transport, int Legs = 1>
 class TherapySession {
  public:
   using Scalar = typename Controller::Vector::Scalar;
   using Vector = Eigen::Matrix<Scalar, kJointsPerLeg, 1>;
   using Trajectory = SoftStartTrajectory<Scalar, kJointsPerLeg, Gait>;
   using Supervisor = LoopSafetySupervisor<Scalar>;
-  using Loop = ControlLoop<Controller, Solver, Transport, Supervisor>;
+  using SupervisorSettings = SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>;
+  using Loop = ControlLoop<Controller, Solver, Transport, Supervisor, Legs>;
   using Geometry = RopeGeometry<Scalar, kRopesPerLeg>;
+  using LegReport = LoopReport<Scalar>;
+  using Step = SessionStep<typename Loop::Report>;
+  using Supervisors = SessionSupervisors<Loop>;
 
+  static constexpr int kLegs = Legs;
   static constexpr bool kLearns = requires(Controller & c) { c.disturbance_learner(); };
 
-  /// Builds everything; `make(trajectory)` returns the controller on the
-  /// session's reference. Throws ConfigError (naming the field), ProfileError
-  /// (a profile that does not match) or SessionLogError (log not writable).
+  /// Builds everything; `make(trajectory, side)` (or `make(trajectory)`)
+  /// returns leg `side`'s controller on the session's reference for that leg.
+  /// Leg i has solvers[i], geometry[i] and supervisor_configs[i]. Throws
+  /// ConfigError (naming the field, and the leg with two), ProfileError (a
+  /// profile that does not match) or SessionLogError (log not writable).
   template <typename MakeController>
-  TherapySession(const Gait& gait, MakeController&& make, const Solver& solver,
-                 Transport& transport, const Geometry& geometry,
+  TherapySession(const Gait& gait, MakeController&& make, const std::array<Solver, Legs>& solvers,
+                 Transport& transport, const std::array<Geometry, Legs>& geometry,
                  const ControlLoopConfig<Scalar>& loop_config,
-                 const SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>& supervisor_config,
+                 const std::array<SupervisorSettings, Legs>& supervisor_configs,
                  const SessionConfig& config)
       : config_(validated(config)),
         transition_(Scalar(config.ramp_s), Scalar(config.guidance)),
-        rest_(gait.at_phase(loop_config.start_phase, loop_config.speed_factor).position),
-        controller_(make(Trajectory(gait, rest_, transition_))),
-        solver_(solver),
-        loop_(controller_, solver_, transport, geometry, loop_config,
-              checked_supervisor(controller_.trajectory(), supervisor_config, loop_config, solver)),
+        rest_(gait_postures(gait, loop_config)),
+        controllers_(make_controllers(gait, make, std::make_index_sequence<Legs>{})),
+        solvers_(solvers),
+        handoff_(learned_size()),
+        loop_(references(controllers_), references(std::as_const(solvers_)), transport, geometry,
+              loop_config, checked_supervisors(supervisor_configs, loop_config)),
         mailbox_(config.mailbox_capacity, "session.mailbox_capacity"),
         guidance_target_(Scalar(config.guidance)),
         dt_ns_(std::llround(double(loop_config.dt_s) * 1e9)),
         deadlines_(double(loop_config.dt_s), config_.max_late_s, config_.late_fraction) {
-    loop_.supervisor().set_hold(true);
+    supervisors_.hold(true);
     loop_.set_mode(PlcMode::kIdle);
     if constexpr (kLearns) {
-      const auto& k = controller_.disturbance_learner().coefficients();
-      profile_k_.assign(static_cast<std::size_t>(k.size()), 0.0);
-      if (!config_.profile_path.empty() && !config_.fresh_start &&
-          std::filesystem::exists(config_.profile_path)) {
-        load_profile_into(controller_, config_.profile_path, config_.patient_id);
-        profile_loaded_ = true;
+      for (int i = 0; i < Legs; ++i) {
+        const std::string path = profile_path(i);
+        if (!path.empty() && !config_.fresh_start && std::filesystem::exists(path)) {
+          load_profile_into(controller(i), path, profile_id(i));
+          legs_[std::size_t(i)].profile_loaded = true;
+        }
       }
     } else if (!config_.profile_path.empty()) {
       detail::throw_config_error("session.profile_path", config_.profile_path,
                                  "this controller learns nothing: no profile to load or save");
     }
     if (!config_.log_path.empty())
-      log_ = std::make_unique<SessionLog>(config_.log_path, config_.log_capacity);
-    sync_controller();
-    publish(LoopReport<Scalar>{});
+      log_ = std::make_unique<SessionLog>(config_.log_path, config_.log_capacity, Legs);
+    sync_controllers();
+    publish(typename Loop::Report{});
   }
+
+  /// One leg (leg 0 of the blocks): `make(trajectory)` returns its controller.
+  template <typename MakeController>
+  TherapySession(const Gait& gait, MakeController&& make, const Solver& solver,
+                 Transport& transport, const Geometry& geometry,
+                 const ControlLoopConfig<Scalar>& loop_config,
+                 const SupervisorSettings& supervisor_config,
+                 const SessionConfig& config) requires(Legs == 1)
+      : TherapySession(gait, std::forward<MakeController>(make), std::array<Solver, 1>{solver},
+                       transport, std::array<Geometry, 1>{geometry}, loop_config,
+                       std::array<SupervisorSettings, 1>{supervisor_config}, config) {}
+
   TherapySession(const TherapySession&) = delete;
   TherapySession& operator=(const TherapySession&) = delete;
 
@@ -191,8 +185,8 @@ class TherapySession {
   /// One period. `info` (from FixedRateRunner) sets the transport deadlines
   /// (SessionConfig::io_periods after the period's deadline) and the deadline
   /// accounting; without it the loop's io_timeout from now applies.
-  [[nodiscard]] SessionStep<Scalar> step(const PeriodInfo* info = nullptr) noexcept {
-    SessionStep<Scalar> out;
+  [[nodiscard]] Step step(const PeriodInfo* info = nullptr) noexcept {
+    Step out;
     if (info) out.late = account_deadline(*info);
     OperatorCommand cmd;
     while (mailbox_.try_pop(cmd)) (void)handle(cmd);  // the answer goes to the snapshot
@@ -268,26 +262,28 @@ class TherapySession {
   SessionStatus status() const noexcept { return snapshot_.read(); }
 
   /// Saves the learned state the real-time thread handed over at done or at a
-  /// fault (atomically: temporary file + rename). True when a profile was
-  /// saved; false when none is waiting. Throws ProfileError on I/O failure.
+  /// fault (atomically: temporary file + rename), one file per leg
+  /// (leg_profile_path). True when profiles were saved; false when none is
+  /// waiting. Throws ProfileError on I/O failure.
   bool save_profile_if_ready(double learned_time_s = 0) {
     if constexpr (!kLearns) {
       return false;
     } else {
-      int ready = kProfileReady;
-      if (config_.profile_path.empty() || !profile_ready_.compare_exchange_strong(
-                                              ready, kProfileReading, std::memory_order_acq_rel))
-        return false;
-      LearnedProfile p;
-      p.patient_id = config_.patient_id;
-      p.dof = kJointsPerLeg;
-      p.basis_size = static_cast<int>(profile_k_.size()) / kJointsPerLeg;
-      p.omega_rad_s = double(controller_.trajectory().omega_rad_s());
-      p.learned_time_s = learned_time_s;
-      p.k_hat = profile_k_;
-      p.l_hat = profile_l_;
-      profile_ready_.store(kProfileFree, std::memory_order_release);  // the copy is ours now
-      save_profile(config_.profile_path, p);
+      if (config_.profile_path.empty()) return false;
+      auto states = handoff_.take();
+      if (!states) return false;
+      for (int i = 0; i < Legs; ++i) {
+        LearnedLegState& s = (*states)[std::size_t(i)];
+        LearnedProfile p;
+        p.patient_id = profile_id(i);
+        p.dof = kJointsPerLeg;
+        p.basis_size = static_cast<int>(s.k_hat.size()) / kJointsPerLeg;
+        p.omega_rad_s = double(controller(i).trajectory().omega_rad_s());
+        p.learned_time_s = learned_time_s;
+        p.k_hat = std::move(s.k_hat);
+        p.l_hat = s.l_hat;
+        save_profile(profile_path(i), p);
+      }
       return true;
     }
   }
@@ -317,51 +313,114 @@ class TherapySession {
   SessionState state() const noexcept { return public_state(stage_); }
   /// The state machine's stage (state_machine.hpp): finer than state().
   SessionStage stage() const noexcept { return stage_; }
-  Controller& controller() noexcept { return controller_; }
-  const Controller& controller() const noexcept { return controller_; }
+  Controller& controller(int leg = 0) noexcept { return controllers_[std::size_t(leg)]; }
+  const Controller& controller(int leg = 0) const noexcept {
+    return controllers_[std::size_t(leg)];
+  }
   const Loop& loop() const noexcept { return loop_; }
-  const Supervisor& supervisor() const noexcept { return loop_.supervisor(); }
+  const Supervisor& supervisor(int leg = 0) const noexcept { return supervisors_.leg(leg); }
   const GaitTransition<Scalar>& transition() const noexcept { return transition_; }
-  const Vector& rest_position_rad() const noexcept { return rest_; }
+  /// Leg `leg`'s resting posture: measured at rest and when a ramp begins.
+  const Vector& rest_position_rad(int leg = 0) const noexcept { return rest_[std::size_t(leg)]; }
   const SessionConfig& config() const noexcept { return config_; }
-  bool profile_loaded() const noexcept { return profile_loaded_; }
+  /// Every leg's learned profile was loaded at construction.
+  bool profile_loaded() const noexcept {
+    bool all = true;
+    for (const auto& l : legs_) all = all && l.profile_loaded;
+    return all;
+  }
+  /// The learned profile file of leg `leg` and the patient id it is saved under.
+  std::string profile_path(int leg) const {
+    return leg_profile_path(config_.profile_path, Legs, leg);
+  }
+  std::string profile_id(int leg) const {
+    return Legs == 1 ? config_.patient_id
+                     : leg_profile_id(config_.patient_id, static_cast<LegSide>(leg));
+  }
   const SessionLog* log() const noexcept { return log_.get(); }
 
  private:
+  /// What the session keeps per leg beside its controller and solver.
+  struct LegState {
+    bool fresh_feedback{false};  ///< last period's block was read and this leg passed the checks
+    SessionCycleMetrics metrics;
+    SessionState last_cycle_state{SessionState::kIdle};
+    bool profile_loaded{false};
+  };
+
   static const SessionConfig& validated(const SessionConfig& c) {
     c.validate();
     return c;
   }
-  // The supervisor must judge the loop's period and the bounds the loop writes
-  // within (its preload is the safe output): one value each, checked here.
-  static Supervisor checked_supervisor(
-      const Trajectory& reference, const SupervisorConfig<Scalar, kJointsPerLeg, kRopesPerLeg>& sc,
-      const ControlLoopConfig<Scalar>& lc, const Solver& solver) {
-    if (!(std::abs(sc.period_s - lc.dt_s) <= Scalar(1e-9) * lc.dt_s))
-      detail::throw_config_error(
-          "supervisor.period_s", sc.period_s,
-          "must equal the loop's dt_s (" + std::to_string(double(lc.dt_s)) + ")");
-    TensionLimits<Scalar, kRopesPerLeg> loop_limits = lc.tension_limits;
-    if constexpr (requires { solver.limits(); }) loop_limits = solver.limits();
-    for (int i = 0; i < kRopesPerLeg; ++i) {
-      if (sc.tension.min_n[i] != loop_limits.min_n[i])
-        detail::throw_config_error(detail::indexed("supervisor.tension.min_n", i),
-                                   sc.tension.min_n[i],
-                                   "must equal the tension solver's T_min (" +
-                                       std::to_string(double(loop_limits.min_n[i])) + " N)");
-      if (sc.tension.max_n[i] != loop_limits.max_n[i])
-        detail::throw_config_error(detail::indexed("supervisor.tension.max_n", i),
-                                   sc.tension.max_n[i],
-                                   "must equal the tension solver's T_max (" +
-                                       std::to_string(double(loop_limits.max_n[i])) + " N)");
+  /// k̂ coefficients per leg (0: a controller that learns nothing).
+  std::size_t learned_size() const {
+    if constexpr (kLearns)
+      return static_cast<std::size_t>(controllers_[0].disturbance_learner().coefficients().size());
+    else
+      return 0;
+  }
+  static const LegReport& leg_report(const typename Loop::Report& r, int i) noexcept {
+    if constexpr (Legs == 1) {
+      (void)i;
+      return r;
+    } else {
+      return r.leg[std::size_t(i)];
     }
-    return Supervisor(reference, sc, /*signal_plc=*/true);  // a fault tells the PLC why
+  }
+  /// The gait's posture at each leg's start phase: the rest posture until the
+  /// first feedback replaces it.
+  static std::array<Vector, Legs> gait_postures(const Gait& gait,
+                                                const ControlLoopConfig<Scalar>& lc) {
+    std::array<Vector, Legs> p;
+    for (int i = 0; i < Legs; ++i) {
+      Scalar phase = lc.start_phase;
+      if (i == kRightLeg) phase += lc.right_phase_offset;
+      if (phase >= Scalar(1)) phase -= Scalar(1);
+      p[std::size_t(i)] = gait.at_phase(phase, lc.speed_factor).position;
+    }
+    return p;
+  }
+  template <typename Make, std::size_t... I>
+  std::array<Controller, Legs> make_controllers(const Gait& gait, Make& make,
+                                                std::index_sequence<I...>) {
+    const auto one = [&](std::size_t i) {
+      Trajectory t(gait, rest_[i], transition_);
+      if constexpr (std::is_invocable_v<Make&, const Trajectory&, LegSide>)
+        return make(std::as_const(t), static_cast<LegSide>(i));
+      else
+        return make(std::as_const(t));
+    };
+    return {one(I)...};
+  }
+  template <typename T>
+  static std::array<std::reference_wrapper<T>, Legs> references(std::array<T, Legs>& a) {
+    return refs(a, std::make_index_sequence<Legs>{});
+  }
+  template <typename T>
+  static std::array<std::reference_wrapper<const T>, Legs> references(
+      const std::array<T, Legs>& a) {
+    return refs(a, std::make_index_sequence<Legs>{});
+  }
+  template <typename A, std::size_t... I>
+  static auto refs(A& a, std::index_sequence<I...>) {
+    using T = std::remove_reference_t<decltype(a[0])>;
+    return std::array<std::reference_wrapper<T>, Legs>{std::ref(a[I])...};
+  }
+
+  std::array<Supervisor, Legs> checked_supervisors(const std::array<SupervisorSettings, Legs>& sc,
+                                                   const ControlLoopConfig<Scalar>& lc) const {
+    return checked_supervisors(sc, lc, std::make_index_sequence<Legs>{});
+  }
+  template <std::size_t... I>
+  std::array<Supervisor, Legs> checked_supervisors(const std::array<SupervisorSettings, Legs>& sc,
+                                                   const ControlLoopConfig<Scalar>& lc,
+                                                   std::index_sequence<I...>) const {
+    return {Supervisors::make(int(I), controllers_[I].trajectory(), sc[I], lc, solvers_[I])...};
   }
 
   bool account_deadline(const PeriodInfo& p) noexcept {
     const auto v = deadlines_.account(p);
-    if (v.trip && !loop_.supervisor().faulted())
-      (void)loop_.supervisor().trip(FaultReason::kDeadlineMiss, v.late_in_a_row);
+    if (v.trip) supervisors_.trip(FaultReason::kDeadlineMiss, v.late_in_a_row);
     return v.late;
   }
 
@@ -418,13 +477,14 @@ class TherapySession {
       case SessionAction::kAwaitPlc:
       case SessionAction::kCancel:
       case SessionAction::kTrain:
-        return;  // the stage says it all (prepare_period, sync_controller)
-      case SessionAction::kBeginRamp: {
-        const Vector measured = loop_.feedback().leg[0].joint_angle_rad;
-        if (measured.allFinite()) rest_ = measured;
+        return;  // the stage says it all (prepare_period, sync_controllers)
+      case SessionAction::kBeginRamp:
+        for (int i = 0; i < Legs; ++i) {  // each leg from where it is
+          const Vector measured = loop_.feedback().leg[std::size_t(i)].joint_angle_rad;
+          if (measured.allFinite()) rest_[std::size_t(i)] = measured;
+        }
         (void)transition_.start();
         return;
-      }
       case SessionAction::kRampDown:
         (void)transition_.stop();
         return;
@@ -432,23 +492,22 @@ class TherapySession {
         (void)transition_.start();
         return;
       case SessionAction::kFinish:
-        loop_.supervisor().set_hold(true);
-        profile_pending_ = true;
+        supervisors_.hold(true);
+        handoff_.request();
         return;
       case SessionAction::kEmergencyStop:
-        (void)loop_.supervisor().trip();
+        supervisors_.trip_every_leg();
         enter_fault(time_s);
         return;
       case SessionAction::kEnterFault:
         enter_fault(time_s);
         return;
       case SessionAction::kTripAgain:
-        (void)loop_.supervisor().trip();
+        supervisors_.trip_every_leg();
         return;
       case SessionAction::kReset:
-        loop_.supervisor().reset();
         // The PLC's latched faults too: mode fault reset until it has taken it over.
-        loop_.supervisor().expect_plc_reset(
+        supervisors_.reset(
             static_cast<std::int32_t>(static_cast<std::uint32_t>(loop_.command().sequence) + 1u));
         resetting_plc_ = true;
         transition_.set_resting();
@@ -460,10 +519,10 @@ class TherapySession {
   void prepare_period() noexcept {
     const auto& fb = loop_.feedback();
     plc_ready_ = plc_ready(fb);
-    if (resetting_plc_ && !loop_.supervisor().plc_reset_pending()) resetting_plc_ = false;
+    if (resetting_plc_ && !supervisors_.plc_reset_pending()) resetting_plc_ = false;
     // Soft start: torque is asked for once the PLC has echoed this session's
     // commands and is ready; the ramp begins when it executes torque.
-    const bool may_torque = state() == SessionState::kSoftStart && loop_.supervisor().echo_seen() &&
+    const bool may_torque = state() == SessionState::kSoftStart && supervisors_.echo_seen() &&
                             plc_ready_ && !resetting_plc_;
     if (stage_ == SessionStage::kAwaitingPlc && may_torque && fb.mode == PlcMode::kTorque &&
         (fb.status_word & plc_status::kTorqueActive) != 0)
@@ -472,9 +531,12 @@ class TherapySession {
                         stage_ == SessionStage::kRampingDown;
     // At rest the reference is the measured posture: nothing is tracked, so a
     // leg that settles under the preload is no tracking error.
-    if (!moving && fresh_feedback_ && fb.leg[0].joint_angle_rad.allFinite())
-      rest_ = fb.leg[0].joint_angle_rad;
-    loop_.supervisor().set_hold(!moving);
+    for (int i = 0; i < Legs; ++i) {
+      const auto& measured = fb.leg[std::size_t(i)].joint_angle_rad;
+      if (!moving && legs_[std::size_t(i)].fresh_feedback && measured.allFinite())
+        rest_[std::size_t(i)] = measured;
+    }
+    supervisors_.hold(!moving);
     loop_.set_mode(resetting_plc_         ? PlcMode::kFaultReset
                    : moving || may_torque ? PlcMode::kTorque
                                           : PlcMode::kIdle);
@@ -483,19 +545,20 @@ class TherapySession {
     const Scalar g = transition_.walking_guidance();
     const Scalar next = g + std::clamp(guidance_target_ - g, -step, step);
     (void)transition_.set_walking_guidance(next);
-    sync_controller();
+    sync_controllers();
   }
 
-  void sync_controller() noexcept {
-    transition_.sync(controller_, stage_ == SessionStage::kTraining && learning_allowed_ &&
-                                      !loop_.supervisor().faulted());
+  void sync_controllers() noexcept {
+    const bool learn =
+        stage_ == SessionStage::kTraining && learning_allowed_ && !supervisors_.faulted();
+    for (auto& c : controllers_) transition_.sync(c, learn);
   }
 
   /// dt > 0 is checked at construction, so a refused ramp step is a broken
   /// invariant: stop rather than hold the blend.
   void advance_ramp() noexcept {
     if (transition_.advance(loop_.config().dt_s) != ClockStatus::kOk)
-      (void)loop_.supervisor().trip(FaultReason::kExternalStop, 0);
+      supervisors_.trip(FaultReason::kExternalStop, 0);
   }
 
   static bool plc_ready(const BasicFeedbackBlock<Scalar>& fb) noexcept {
@@ -503,14 +566,19 @@ class TherapySession {
     return (fb.status_word & kNeed) == kNeed && !plc_reports_fault(fb.status_word, fb.fault_bits);
   }
 
-  void finish_period(const LoopReport<Scalar>& r) noexcept {
+  void finish_period(const typename Loop::Report& report) noexcept {
+    const LegReport& first = leg_report(report, 0);
     // Mode idle went out (or the link is gone: then nothing more can be told
     // and the PLC's own watchdog takes over).
     idle_written_ = loop_.command().mode == PlcMode::kIdle;
-    fresh_feedback_ = r.read_status == TransportStatus::kOk && r.position_rad.allFinite();
-    held_periods_ += r.held_last;
-    if (loop_.supervisor().faulted()) {
-      (void)fire(SessionEvent::kFault, double(r.time_s));  // nothing in stage fault
+    for (int i = 0; i < Legs; ++i) {
+      const LegReport& r = leg_report(report, i);
+      legs_[std::size_t(i)].fresh_feedback =
+          r.read_status == TransportStatus::kOk && r.position_rad.allFinite();
+    }
+    held_periods_ += first.held_last;  // one command for every leg: held for all or none
+    if (supervisors_.faulted()) {
+      (void)fire(SessionEvent::kFault, double(first.time_s));  // nothing in stage fault
     } else if (stage_ == SessionStage::kRampingUp) {
       advance_ramp();
       if (transition_.mode() == GaitMode::kWalking) (void)fire(SessionEvent::kOnGait);
@@ -518,76 +586,50 @@ class TherapySession {
       advance_ramp();
       if (transition_.mode() == GaitMode::kResting) (void)fire(SessionEvent::kAtRest);
     }
-    safe_periods_ += r.safe_output;
-    if (metrics_.add(r)) {
-      last_cycle_state_ = state();
-      // Every completed training cycle: a crash loses at most one cycle of learning.
-      if (stage_ == SessionStage::kTraining) profile_pending_ = true;
+    safe_periods_ += report.safe_output;
+    for (int i = 0; i < Legs; ++i) {
+      LegState& leg = legs_[std::size_t(i)];
+      if (leg.metrics.add(leg_report(report, i))) {
+        leg.last_cycle_state = state();
+        // Every completed training cycle: a crash loses at most one cycle of learning.
+        if (stage_ == SessionStage::kTraining) handoff_.request();
+      }
     }
-    hand_over_profile();
-    if (log_) log_->push(record(r));
-    publish(r);
+    if constexpr (kLearns)
+      handoff_.offer(controllers_);
+    else
+      handoff_.discard();
+    if (log_) log_->push(record(report));
+    publish(report);
   }
 
   void enter_fault(double time_s) noexcept {
     fault_time_s_ = time_s;
-    controller_.set_learning_frozen(true);
-    loop_.supervisor().set_hold(true);
-    profile_pending_ = true;
+    for (auto& c : controllers_) c.set_learning_frozen(true);
+    supervisors_.hold(true);
+    handoff_.request();
     if (log_) log_->request_flush();
   }
 
-  // Copies k̂, L̂ into the preallocated buffer unless the operator thread is
-  // copying it out right now; a newer state replaces one it has not taken yet.
-  void hand_over_profile() noexcept {
-    if constexpr (kLearns) {
-      if (!profile_pending_) return;
-      int ready = kProfileReady;
-      (void)profile_ready_.compare_exchange_strong(ready, kProfileFree, std::memory_order_acq_rel);
-      if (profile_ready_.load(std::memory_order_acquire) != kProfileFree) return;
-      const auto& k = controller_.disturbance_learner().coefficients();
-      for (Eigen::Index j = 0; j < k.cols(); ++j)
-        for (Eigen::Index i = 0; i < k.rows(); ++i)
-          profile_k_[static_cast<std::size_t>(j * k.rows() + i)] = double(k(i, j));
-      const auto& l = controller_.impedance_law().estimate();
-      for (int c = 0; c < 4; ++c) profile_l_[std::size_t(c)] = double(l[c]);
-      profile_pending_ = false;
-      ++profiles_ready_;
-      profile_ready_.store(kProfileReady, std::memory_order_release);
-    } else {
-      profile_pending_ = false;
-    }
-  }
-
-  SessionLogRecord record(const LoopReport<Scalar>& r) const noexcept {
+  SessionLogRecord record(const typename Loop::Report& report) const noexcept {
+    const LegReport& first = leg_report(report, 0);
     SessionLogRecord rec;
-    rec.period = r.period;
-    rec.time_s = double(r.time_s);
-    rec.phase = double(r.phase);
-    for (std::size_t j = 0; j < std::size_t(kJointsPerLeg); ++j) {
-      const auto i = Eigen::Index(j);
-      rec.position_rad[j] = double(r.position_rad[i]);
-      rec.velocity_rad_s[j] = double(r.velocity_rad_s[i]);
-      rec.desired_position_rad[j] = double(r.desired_position_rad[i]);
-      rec.e_f_rad[j] = double(r.e_f_rad[i]);
-      rec.torque_nm[j] = double(r.torque_nm[i]);
-    }
-    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
-      rec.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
+    rec.period = first.period;
+    rec.time_s = double(first.time_s);
+    rec.phase = double(first.phase);
     rec.state = static_cast<std::uint8_t>(state());
-    rec.safe_output = r.safe_output;
-    rec.loop_status = static_cast<std::uint8_t>(r.status);
-    rec.control_status = static_cast<std::uint8_t>(r.control_status);
-    rec.tension_status = static_cast<std::uint8_t>(r.tension_status);
-    rec.read_status = static_cast<std::uint8_t>(r.read_status);
-    rec.write_status = static_cast<std::uint8_t>(r.write_status);
-    rec.fault_reason = static_cast<std::uint8_t>(loop_.supervisor().fault().reason);
+    for (int leg = 0; leg < Legs; ++leg)
+      rec.leg[std::size_t(leg)] = SessionLogLeg::of(leg_report(report, leg));
+    rec.read_status = static_cast<std::uint8_t>(first.read_status);
+    rec.write_status = static_cast<std::uint8_t>(first.write_status);
+    rec.fault_reason = static_cast<std::uint8_t>(supervisors_.fault_reason());
     return rec;
   }
 
-  void publish(const LoopReport<Scalar>& r) noexcept {
+  void publish(const typename Loop::Report& report) noexcept {
     SessionStatus s;
     s.state = state();
+    s.legs = Legs;
     s.period = loop_.periods();
     s.cycle = loop_.clock().cycle();
     s.phase = double(loop_.clock().phase());
@@ -595,26 +637,42 @@ class TherapySession {
     s.speed_factor = double(loop_.clock().speed_factor());
     s.target_speed = double(loop_.target_speed());
     s.guidance = double(transition_.guidance());
-    if constexpr (requires { controller_.learning_frozen(); })
-      s.learning_frozen = controller_.learning_frozen();
-    s.awaiting_echo = !loop_.supervisor().echo_seen();
-    s.profile_loaded = profile_loaded_;
-    s.cycles_completed = metrics_.cycles_completed();
-    s.last_cycle_rms_rad = metrics_.last_rms_rad();
-    s.last_cycle_state = last_cycle_state_;
-    for (std::size_t i = 0; i < std::size_t(kRopesPerLeg); ++i)
-      s.tension_n[i] = double(r.tension_n[Eigen::Index(i)]);
-    if (loop_.periods() > 0) {
-      s.min_tension_n = metrics_.min_tension_n();
-      s.max_tension_n = metrics_.max_tension_n();
+    if constexpr (requires { controllers_[0].learning_frozen(); })
+      s.learning_frozen = controllers_[0].learning_frozen();
+    s.awaiting_echo = !supervisors_.echo_seen();
+    s.min_tension_n = std::numeric_limits<double>::infinity();
+    s.max_tension_n = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < Legs; ++i) {
+      const LegState& leg = legs_[std::size_t(i)];
+      const LegReport& r = leg_report(report, i);
+      SessionLegStatus& l = s.leg[std::size_t(i)];
+      l.cycle = r.cycle;
+      l.phase = double(r.phase);
+      l.cycles_completed = leg.metrics.cycles_completed();
+      l.last_cycle_rms_rad = leg.metrics.last_rms_rad();
+      l.last_cycle_state = leg.last_cycle_state;
+      for (std::size_t k = 0; k < std::size_t(kRopesPerLeg); ++k)
+        l.tension_n[k] = double(r.tension_n[Eigen::Index(k)]);
+      if (loop_.periods() > 0) {
+        l.min_tension_n = leg.metrics.min_tension_n();
+        l.max_tension_n = leg.metrics.max_tension_n();
+      }
+      s.min_tension_n = std::min(s.min_tension_n, l.min_tension_n);
+      s.max_tension_n = std::max(s.max_tension_n, l.max_tension_n);
+      l.profile_loaded = leg.profile_loaded;
+      l.fault_reason = supervisor(i).fault().reason;
+      l.last_loop_status = r.status;
     }
-    const auto& f = loop_.supervisor().fault();
-    s.fault_reason = f.reason;
-    s.fault_index = f.index;
-    s.fault_detail = f.detail;
-    s.fault_value = double(f.value);
-    s.fault_limit = double(f.limit);
-    s.fault_period = f.period;
+    s.fault_leg = supervisors_.fault_leg();
+    if (s.fault_leg >= 0) {
+      const auto& f = supervisor(s.fault_leg).fault();
+      s.fault_reason = f.reason;
+      s.fault_index = f.index;
+      s.fault_detail = f.detail;
+      s.fault_value = double(f.value);
+      s.fault_limit = double(f.limit);
+      s.fault_period = f.period;
+    }
     s.fault_time_s = fault_time_s_;
     s.late_periods = deadlines_.late_periods();
     s.skipped_deadlines = deadlines_.skipped_deadlines();
@@ -626,9 +684,9 @@ class TherapySession {
     s.commands_handled = commands_handled_;
     s.safe_output_periods = safe_periods_;
     s.log_dropped = log_ ? log_->dropped() : 0;
-    s.last_loop_status = r.status;
-    s.profiles_ready = profiles_ready_;
-    s.torn_blocks = loop_.supervisor().core().torn_blocks();
+    s.last_loop_status = report.status;
+    s.profiles_ready = handoff_.handed_over();
+    s.torn_blocks = supervisors_.torn_blocks();
     s.held_periods = held_periods_;
     s.plc_ready = plc_ready_;
     s.awaiting_plc = stage_ == SessionStage::kAwaitingPlc;
@@ -640,18 +698,20 @@ class TherapySession {
   }
 
   SessionConfig config_;
-  GaitTransition<Scalar> transition_;
-  Vector rest_;
-  Controller controller_;
-  Solver solver_;
+  GaitTransition<Scalar> transition_;  ///< one soft start / soft stop for every leg
+  std::array<Vector, Legs> rest_;
+  std::array<Controller, Legs> controllers_;
+  std::array<Solver, Legs> solvers_;
+  ProfileHandoff<Legs> handoff_;
   Loop loop_;
+  Supervisors supervisors_{loop_};
   SpscRing<OperatorCommand> mailbox_;
   Seqlock<SessionStatus> snapshot_;
   std::unique_ptr<SessionLog> log_;
+  std::array<LegState, Legs> legs_{};
 
   SessionStage stage_{SessionStage::kIdle};
   bool idle_written_{false};
-  bool fresh_feedback_{false};  ///< last period's block was read and passed the loop's checks
   bool resetting_plc_{false};
   bool plc_ready_{false};
   std::uint64_t held_periods_{0};
@@ -665,19 +725,10 @@ class TherapySession {
   CommandStatus last_command_status_{CommandStatus::kOk};
   std::uint64_t commands_handled_{0};
   std::uint64_t safe_periods_{0};
-  SessionCycleMetrics metrics_;
-  SessionState last_cycle_state_{SessionState::kIdle};
-
-  bool profile_loaded_{false};
-  bool profile_pending_{false};
-  std::uint64_t profiles_ready_{0};
-  std::vector<double> profile_k_{};
-  std::array<double, 4> profile_l_{};
-  // The profile buffer: free (the real-time thread may write it), ready (a
-  // state is waiting; the real-time thread may take it back for a newer one),
-  // reading (the operator thread copies it out).
-  static constexpr int kProfileFree = 0, kProfileReady = 1, kProfileReading = 2;
-  std::atomic<int> profile_ready_{kProfileFree};
 };
+
+/// Both legs of the blocks: the same session.
+template <typename Gait, typename Controller, typename Solver, typename Transport>
+using BilateralTherapySession = TherapySession<Gait, Controller, Solver, Transport, 2>;
 
 }  // namespace rlc
