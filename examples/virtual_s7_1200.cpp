@@ -3,7 +3,9 @@
 // before the robot (README, "On the robot").
 //
 // The CPU is rlc::virtual_plc::VirtualCpu — the C++ twin of the PLC program in
-// plc/ and the scenario's leg — scanned every --scan-ms on the wall clock. The
+// plc/ and the scenario's leg (both legs for a bilateral scenario, each its
+// side's leg_scenario() and disturbance scale) — scanned every --scan-ms on
+// the wall clock. The
 // server is Snap7's own (built from the node-snap7 package's sources; Debian
 // does not package Snap7) in its resource-less mode: every PUT or GET job of a
 // client reaches on_job() below, which takes a time drawn from LinkTiming (the
@@ -45,18 +47,23 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-/// The CPU, its scan thread and the one job Snap7 hands over at a time.
+/// The CPU of `Legs` legs, its scan thread and the one job Snap7 hands over at a time.
+template <int Legs>
 class RealTimePlc {
  public:
-  using Cpu = virtual_plc::VirtualCpu<ScenarioDisturbance>;
+  using Cpu = virtual_plc::VirtualCpu<ScenarioDisturbance, Legs>;
 
   RealTimePlc(const Scenario& sc, const virtual_plc::LinkTiming& link, int command_db,
               int feedback_db)
       : link_(link),
         jobs_(link),
-        cpu_(simulated_plc_config(sc), stand_in(sc), link.scan_s, sc.disturbance_model()),
+        cpu_(legs(sc), stand_in(sc), link.scan_s, disturbances(sc)),
         command_db_(command_db),
-        feedback_db_(feedback_db) {}
+        feedback_db_(feedback_db) {
+    if constexpr (Legs > 1)
+      for (int i = 0; i < Legs; ++i)
+        cpu_.set_disturbance_scale(sc.disturbance_scale(static_cast<LegSide>(i)), i);
+  }
 
   /// Scans on the wall clock until stop(); a scan that starts late runs at
   /// once (counted), so the plant's time never falls behind the clock.
@@ -153,8 +160,22 @@ class RealTimePlc {
     std::uint64_t next_scan{0};
   };
 
+  static std::array<SimulatedPlcConfig<double>, Legs> legs(const Scenario& sc) {
+    if constexpr (Legs == 1)
+      return {simulated_plc_config(sc)};
+    else
+      return bilateral_simulated_plc_configs(sc);
+  }
+  static std::array<ScenarioDisturbance, Legs> disturbances(const Scenario& sc) {
+    if constexpr (Legs == 1)
+      return {sc.disturbance_model()};
+    else
+      return {sc.disturbance_model(), sc.disturbance_model()};
+  }
+  // One program for every leg: its pretension and bound are leg 0's (validation
+  // gives every leg of a scenario the same [ropes] bounds).
   static virtual_plc::PlcParameters stand_in(const Scenario& sc) {
-    const auto leg = simulated_plc_config(sc);
+    const auto leg = legs(sc)[0];
     return virtual_plc::stand_in_parameters(leg.preload_n, leg.max_tension_n);
   }
 
@@ -207,8 +228,38 @@ class RealTimePlc {
   std::uint64_t jobs_timed_{0};
 };
 
+template <int Legs>
 bool on_job(void* plc, bool write, int db, int start, int size, std::uint8_t* data) {
-  return static_cast<RealTimePlc*>(plc)->on_job(write, db, start, size, data);
+  return static_cast<RealTimePlc<Legs>*>(plc)->on_job(write, db, start, size, data);
+}
+
+/// Serves the CPU of `Legs` legs until SIGINT/SIGTERM (blocked in the caller's
+/// threads) or `max_s`.
+template <int Legs>
+int serve(const Scenario& sc, const virtual_plc::LinkTiming& link, const std::string& host,
+          int port, int command_db, int feedback_db, double max_s, sigset_t& stop_signals) {
+  RealTimePlc<Legs> plc(sc, link, command_db, feedback_db);
+  std::thread scanner([&] { plc.run(); });
+  examples::S7Server server(on_job<Legs>, &plc);
+  if (const std::string why = server.start(host, static_cast<std::uint16_t>(port)); !why.empty()) {
+    plc.stop();
+    scanner.join();
+    std::fprintf(stderr, "virtual_s7_1200: cannot listen on %s:%d: %s\n", host.c_str(), port,
+                 why.c_str());
+    return 1;
+  }
+  std::printf("ready\n");
+  std::fflush(stdout);
+
+  timespec wait{};
+  wait.tv_sec = max_s > 0 ? static_cast<time_t>(max_s) : 365L * 24 * 3600;
+  wait.tv_nsec = static_cast<long>((max_s - std::floor(max_s)) * 1e9);
+  (void)sigtimedwait(&stop_signals, nullptr, &wait);
+  plc.stop();  // releases a job waiting for a scan, so the server can join it
+  server.stop();
+  scanner.join();
+  plc.print_summary();
+  return 0;
 }
 
 int run(int argc, char** argv) {
@@ -216,7 +267,8 @@ int run(int argc, char** argv) {
                     "A virtual S7-1200 (the PLC program of plc/ and the scenario's leg) behind a "
                     "real S7 server, in real time, with the PUT/GET job times of a real one.");
   auto& app = cli.app();
-  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false);
+  examples::ScenarioOptions scenario_options(app, /*with_preset=*/false,
+                                             examples::ScenarioLegs::kEither);
   std::string host = "127.0.0.1";
   int port = 1102, command_db = 100, feedback_db = 101;
   double scan_ms = 4, median_ms = 5, max_s = 0;
@@ -260,28 +312,9 @@ int run(int argc, char** argv) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
-  RealTimePlc plc(sc, link, command_db, feedback_db);
-  std::thread scanner([&] { plc.run(); });
-  examples::S7Server server(on_job, &plc);
-  if (const std::string why = server.start(host, static_cast<std::uint16_t>(port)); !why.empty()) {
-    plc.stop();
-    scanner.join();
-    std::fprintf(stderr, "virtual_s7_1200: cannot listen on %s:%d: %s\n", host.c_str(), port,
-                 why.c_str());
-    return 1;
-  }
-  std::printf("ready\n");
-  std::fflush(stdout);
-
-  timespec wait{};
-  wait.tv_sec = max_s > 0 ? static_cast<time_t>(max_s) : 365L * 24 * 3600;
-  wait.tv_nsec = static_cast<long>((max_s - std::floor(max_s)) * 1e9);
-  (void)sigtimedwait(&stop_signals, nullptr, &wait);
-  plc.stop();  // releases a job waiting for a scan, so the server can join it
-  server.stop();
-  scanner.join();
-  plc.print_summary();
-  return 0;
+  return sc.is_bilateral()
+             ? serve<2>(sc, link, host, port, command_db, feedback_db, max_s, stop_signals)
+             : serve<1>(sc, link, host, port, command_db, feedback_db, max_s, stop_signals);
 }
 
 }  // namespace

@@ -122,7 +122,7 @@ rlc_cli_case(plc_loop.session_guidance_above_one_refused 2 "session.guidance = 1
 rlc_cli_scenario(session_unknown_key "[session]\nramp = 2.0")
 rlc_cli_case(plc_loop.session_unknown_key_refused 2 "session_unknown_key.toml:[0-9]+:[0-9]+: .*ramp" - plc_loop --scenario ${cli_dir}/session_unknown_key.toml)
 # A tool never runs part of a scenario: the one-leg tools refuse two legs.
-foreach(exe paper_reproduction patient_sweep rope_tensions mujoco_plant virtual_s7_1200)
+foreach(exe paper_reproduction patient_sweep rope_tensions mujoco_plant)
   rlc_cli_case(${exe}.two_legs_refused 2 "bilateral.toml' is a two-leg scenario .*this tool runs one leg" - ${exe} --scenario ${PROJECT_SOURCE_DIR}/examples/scenarios/bilateral.toml)
 endforeach()
 # The gait is the two legs' one gait: gait_trajectory takes either.

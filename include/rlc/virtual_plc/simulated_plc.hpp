@@ -195,6 +195,11 @@ class SimulatedPlc {
   void set_leg_at_rest(bool on) noexcept {
     for (Leg& leg : legs_) leg.set_at_rest(on);
   }
+  /// Leg `leg` alone rests (true) or moves (a PLC whose drives of that leg are
+  /// in torque while the other leg's are not).
+  void set_leg_at_rest(bool on, int leg) noexcept {
+    if (leg >= 0 && leg < Legs) legs_[std::size_t(leg)].set_at_rest(on);
+  }
   /// Status bits 7 (referenced) and 1 (drives enabled): torque only with both.
   void set_referenced(bool on) noexcept {
     referenced_ = on;
