@@ -76,3 +76,19 @@ if(TARGET plc_loop AND TARGET virtual_s7_1200)
     RLC_PLC_LOOP_EXE="$<TARGET_FILE:plc_loop>"
     RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
 endif()
+
+# One two-leg session as a user runs it (plc_loop --plc on a bilateral
+# scenario) against the two-leg virtual robot: labels virtual_robot, bilateral
+# and session.
+if(TARGET plc_loop)
+  rlc_add_test(test_bilateral_session_over_tcp SOURCES test_bilateral_session_over_tcp.cpp
+               LABELS virtual_robot bilateral session LIBS rlc::rlc nlohmann_json::nlohmann_json
+               PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  add_dependencies(test_bilateral_session_over_tcp rlc_virtual_robot plc_loop)
+  target_compile_definitions(test_bilateral_session_over_tcp PRIVATE
+    RLC_SNAP7_SERVER_DIR="${PROJECT_SOURCE_DIR}/tests/transport/snap7_server"
+    RLC_NODE_EXECUTABLE="${RLC_NODE_EXECUTABLE}"
+    RLC_VIRTUAL_ROBOT_EXE="$<TARGET_FILE:rlc_virtual_robot>"
+    RLC_PLC_LOOP_EXE="$<TARGET_FILE:plc_loop>"
+    RLC_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/examples/scenarios")
+endif()

@@ -58,12 +58,12 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-/// `examples/scenarios/default.toml` with each `from` text replaced by its
-/// `to`, written to `s`/`name`; the empty string when a `from` is missing.
-inline std::string edited_default_scenario(
-    const Scratch& s, const std::string& name,
-    const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/default.toml");
+/// `examples/scenarios/<shipped>` with each `from` text replaced by its `to`,
+/// written to `s`/`name`; the empty string when a `from` is missing.
+inline std::string edited_scenario(const std::string& shipped, const Scratch& s,
+                                   const std::string& name,
+                                   const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read_text(std::string(RLC_SCENARIO_DIR) + "/" + shipped);
   for (const auto& [from, to] : edits) {
     const auto at = text.find(from);
     if (at == std::string::npos) return {};
@@ -72,6 +72,13 @@ inline std::string edited_default_scenario(
   const std::string path = s.file(name);
   std::ofstream(path) << text;
   return path;
+}
+
+/// `examples/scenarios/default.toml` edited (edited_scenario).
+inline std::string edited_default_scenario(
+    const Scratch& s, const std::string& name,
+    const std::vector<std::pair<std::string, std::string>>& edits) {
+  return edited_scenario("default.toml", s, name, edits);
 }
 
 /// plc_loop running as a child process, stdout and stderr to files.

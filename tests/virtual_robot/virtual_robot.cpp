@@ -5,6 +5,7 @@
 //                     [--max-periods N] [--realtime] [--idle-timeout-s S]
 //                     [--freeze-feedback-after N] [--at-rest] [--bilateral]
 //                     [--watchdog] [--unreferenced] [--period-us US]
+//                     [--slack-right-after N]
 //
 // Design (why two processes): the S7 server is the node-snap7 test server
 // (tests/transport/snap7_server/server.js), i.e. real Snap7 server code, not a
@@ -43,6 +44,8 @@
 // changing (SimulatedPlc::freeze_feedback: a frozen PLC; the plant still moves).
 // --bilateral: both legs (BilateralSimulatedPlc): leg 0 left on the gait at
 // phase 0, leg 1 right at phase 0.5, the default patient on both.
+// --slack-right-after N (with --bilateral): after N plant periods every rope
+// of the right leg goes slack (a fault of one leg: SimulatedPlc::set_rope_slack).
 // --watchdog: the PLC's command watchdog runs (one leg): in lockstep, wall
 // time passes for it while no new command comes; when it latches, one line
 // "watchdog: safe state after X ms without a new command, plant period N" goes
@@ -85,6 +88,7 @@ struct Options {
   bool realtime{false};
   double idle_timeout_s{10.0};
   long long freeze_after{-1};
+  long long slack_right_after{-1};
   bool at_rest{false};
   bool bilateral{false};
   bool watchdog{false};
@@ -138,6 +142,8 @@ Options parse(int argc, char** argv) {
       o.realtime = true;
     } else if (a == "--at-rest") {
       o.at_rest = true;
+    } else if (a == "--slack-right-after") {
+      o.slack_right_after = parse_int(a, value(), 0, 1'000'000'000);
     } else if (a == "--bilateral") {
       o.bilateral = true;
     } else if (a == "--watchdog") {
@@ -151,6 +157,8 @@ Options parse(int argc, char** argv) {
   if (o.port == 0) usage_error("--port is required");
   if (o.bilateral && (o.watchdog || o.unreferenced))
     usage_error("--watchdog and --unreferenced are for one leg");
+  if (!o.bilateral && o.slack_right_after >= 0)
+    usage_error("--slack-right-after needs --bilateral");
   return o;
 }
 
@@ -305,6 +313,10 @@ int serve(const Options& o, rlc::S7Client& client, Plc& plc) {
       return 1;
     }
     if (o.freeze_after >= 0 && periods >= o.freeze_after) plc.freeze_feedback(true);
+    if constexpr (Plc::kLegs > 1)
+      if (o.slack_right_after >= 0 && periods == o.slack_right_after)
+        for (int rope = 0; rope < rlc::kRopesPerLeg; ++rope)
+          plc.set_rope_slack(rope, true, rlc::kRightLeg);
     // Lockstep: one plant period per command period that passed. A command
     // overwritten before this process read it (a late period of a loaded
     // machine) still took its period of time: the plant integrates it with

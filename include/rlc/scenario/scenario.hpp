@@ -368,6 +368,12 @@ struct Scenario {
     left.disturbance_scale = 3.0;
     s.patient.left = left;
     s.patient.right = LegSideScenario{};
+    // A 2 s soft start: in a first session (nothing learned) the knee
+    // overshoots towards its range-of-motion limit in the first swings, and
+    // with the right leg half a cycle on, the default 4 s ramp ends in the
+    // right leg's swing and crosses the limit by 0.2 mrad; 2 s keeps both
+    // legs at least 1.5 deg inside it (the sweep: ARCHITECTURE.md).
+    s.session.ramp_s = 2.0;
     return s;
   }
 
