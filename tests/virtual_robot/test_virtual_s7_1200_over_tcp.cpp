@@ -110,6 +110,45 @@ TEST(VirtualS71200OverTcp, TrainsTwentyCyclesOverATwoMillisecondLink) {
   std::printf("%s", plc.stop().c_str());
 }
 
+// Both legs of the shipped bilateral scenario (the affected left leg with 3x
+// the disturbance) on the two-leg virtual S7-1200 over a link that answers
+// within the period (0.1 ms jobs, a 0.5 ms scan: a two-leg session predicts
+// nothing), at a 2 ms period with the TCP windows of the one-leg tests: the
+// session ends done and learning shows on every leg and joint, cycle 4 at
+// most half of cycle 1 (measured: 5 % to 20 %).
+TEST(VirtualS71200OverTcp, BothLegsOfABilateralScenarioTrainOverAFastLink) {
+  Scratch s("rlc_vplc_bilateral");
+  const std::string scenario =
+      rlc::test::edited_scenario("bilateral.toml", s, "bilateral_fast_link.toml",
+                                 {{"max_sequence_lag = 0", "max_sequence_lag = 1"},
+                                  {"dt_s = 0.001 ", "dt_s = 0.002 "},
+                                  {"max_stale_s = 0.002 ", "max_stale_s = 0.05 "},
+                                  {"hold_last_command_s = 0.002 ", "hold_last_command_s = 0.02 "},
+                                  {"max_write_failure_s = 0.002 ", "max_write_failure_s = 0.02 "}});
+  ASSERT_FALSE(scenario.empty());
+  VirtualPlc plc({"--job-median-ms", "0.1", "--scan-ms", "0.5", "--scenario", scenario});
+  ASSERT_TRUE(plc.process.start());
+  auto args = plc.plc_args(scenario);
+  for (const char* a : {"--cycles", "4", "--ramp-s", "1", "--json"}) args.push_back(a);
+  PlcLoopProcess p(s, args);
+  ASSERT_EQ(p.wait(90s), 0) << read_text(p.err);
+  const json j = json::parse(read_text(p.out));
+  EXPECT_EQ(j.at("state"), "done");
+  for (const char* side : {"left", "right"}) {
+    std::vector<std::array<double, 2>> rms;
+    for (const auto& c : j.at("cycles"))
+      if (c.at("state") == "training" && c.at("leg") == side)
+        rms.push_back({c["pos_rms_rad"][0].get<double>(), c["pos_rms_rad"][1].get<double>()});
+    ASSERT_GE(rms.size(), 4u) << side;
+    for (std::size_t joint = 0; joint < 2; ++joint) {
+      EXPECT_LE(rms[3][joint], 0.5 * rms[0][joint]) << side << " joint " << joint;
+      std::printf("%s leg joint %zu: cycle 1 RMS %.3f deg, cycle 4 %.3f deg\n", side, joint,
+                  rms[0][joint] * kRadToDeg, rms[3][joint] * kRadToDeg);
+    }
+  }
+  std::printf("%s", plc.stop().c_str());
+}
+
 // plc_probe against the published S7-1200 figures (5 ms a job, a 4 ms cycle):
 // the job medians are the configured 5 ms (plus loopback TCP), the PLC cycle
 // read off the cycle counter is the configured scan, the horizon is the
