@@ -504,3 +504,64 @@ TEST(VirtualS71200Session, TheWriteJobsHorizonHoldsTheLegNearRestWithoutAPeriodT
 }
 
 }  // namespace
+
+namespace {
+
+// The two-leg CPU, each leg its own plant and drives: torque with the left leg
+// enabled only drives the left leg's ropes at the commanded tensions and the
+// right leg's at the pretension (docs/s7-data-blocks.md), and each leg's
+// plant applies its own leg's setpoints; with the e-stop chain open (STO on
+// every drive) both legs rest exactly where they are, scan after scan.
+TEST(VirtualCpu, TwoLegsEachOnItsOwnDrivesAndAtRestWithoutTorque) {
+  const rlc::Scenario sc = rlc::Scenario::builtin_bilateral();
+  const double pretension = 10;
+  vp::VirtualCpu<rlc::ScenarioDisturbance, 2> cpu(rlc::bilateral_simulated_plc_configs(sc),
+                                                  vp::stand_in_parameters(pretension, 400), 0.001,
+                                                  {sc.disturbance_model(), sc.disturbance_model()});
+  BasicCommandBlock<double> c;
+  c.mode = PlcMode::kTorque;
+  c.watchdog_ms = 100;
+  c.leg_enable_mask = 1u;  // the left leg only
+  for (int i = 0; i < rlc::kRopesPerLeg; ++i) c.tension_n[0][i] = 20.0 + 15.0 * i;
+  int k = 0;
+  const auto send = [&] {
+    c.sequence = ++k;
+    rlc::CommandBuffer bytes{};
+    ASSERT_EQ(rlc::encode(c, bytes), rlc::CodecStatus::kOk);
+    std::copy(bytes.begin(), bytes.end(), cpu.command_db().begin());
+    cpu.scan(0.001 * k);
+  };
+  int in_torque = 0;
+  for (int n = 0; n < 300; ++n) {
+    send();
+    bool all = true;
+    for (int leg = 0; leg < 2; ++leg)
+      for (const auto& d : cpu.outputs().drive[std::size_t(leg)])
+        all = all && d.mode == vp::DriveMode::kTorque;
+    // Mode idle (every rope at the pretension) until the program has taken torque over.
+    if (!all || cpu.outputs().drive[0][5].tension_setpoint_n == float(pretension)) continue;
+    ++in_torque;
+    for (int i = 0; i < rlc::kRopesPerLeg; ++i) {
+      ASSERT_EQ(cpu.outputs().drive[0][std::size_t(i)].tension_setpoint_n,
+                float(c.tension_n[0][i]));
+      ASSERT_EQ(cpu.outputs().drive[1][std::size_t(i)].tension_setpoint_n, float(pretension));
+      ASSERT_EQ(cpu.plant().leg(0).applied_tensions_n()[i], double(float(c.tension_n[0][i])));
+      ASSERT_EQ(cpu.plant().leg(1).applied_tensions_n()[i], pretension);
+    }
+  }
+  EXPECT_GT(in_torque, 250);
+  cpu.set_emergency_stop(true);
+  send();
+  const std::array<rlc::JointVector<double>, 2> stopped{cpu.plant().leg(0).position_rad(),
+                                                        cpu.plant().leg(1).position_rad()};
+  for (int n = 0; n < 200; ++n) {
+    send();
+    for (int leg = 0; leg < 2; ++leg) {
+      for (const auto& d : cpu.outputs().drive[std::size_t(leg)])
+        ASSERT_EQ(d.mode, vp::DriveMode::kSto) << "scan " << k;
+      ASSERT_EQ(cpu.plant().leg(leg).position_rad(), stopped[std::size_t(leg)]) << "scan " << k;
+    }
+  }
+}
+
+}  // namespace
