@@ -189,14 +189,9 @@ class SimulatedPlc {
       legs_[std::size_t(leg)].slack_[std::size_t(rope)] = slack;
     apply_mode();
   }
-  /// The legs rest (true): they stop where they are and read_feedback does
-  /// not integrate them — a patient's leg in the robot while no drive is in
+  /// Leg `leg` rests (true): it stops where it is and read_feedback does not
+  /// integrate it — a patient's leg in the robot while none of its drives is in
   /// torque (VirtualCpu sets it: the stand-in has no position-controlled drives).
-  void set_leg_at_rest(bool on) noexcept {
-    for (Leg& leg : legs_) leg.set_at_rest(on);
-  }
-  /// Leg `leg` alone rests (true) or moves (a PLC whose drives of that leg are
-  /// in torque while the other leg's are not).
   void set_leg_at_rest(bool on, int leg) noexcept {
     if (leg >= 0 && leg < Legs) legs_[std::size_t(leg)].set_at_rest(on);
   }
