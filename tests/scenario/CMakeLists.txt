@@ -11,7 +11,7 @@ if(NOT TARGET tomlplusplus::tomlplusplus)
   target_include_directories(tomlplusplus::tomlplusplus INTERFACE ${RLC_TOMLPLUSPLUS_INCLUDE_DIR})
 endif()
 
-rlc_add_test(test_scenario SOURCES test_scenario.cpp test_scenario_errors.cpp
+rlc_add_test(test_scenario SOURCES test_scenario.cpp test_scenario_errors.cpp test_scenario_fields.cpp
              test_scenario_plausibility.cpp LABELS scenario
              LIBS tomlplusplus::tomlplusplus)
 target_compile_definitions(test_scenario PRIVATE

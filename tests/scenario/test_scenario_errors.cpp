@@ -74,7 +74,7 @@ const std::vector<BadFile>& bad_files() {
        kPatient + "[controller]\ntype = \"rlc\"\n[controller.rlc]\nk_max_nm = [-inf, 30.0]\n",
        "controller.rlc.k_max_nm[0]", "must be > 0 (+inf: no bound)", "k_max_nm"},
       {"missing_required_height", "format_version = 1\n[patient]\nmass_kg = 70.0\n",
-       "patient.height_m", "missing required value (body height in m", "[patient]"},
+       "patient.height_m", "missing required value (body height", "[patient]"},
       {"missing_patient", "format_version = 1\n", "patient", "missing required value",
        "format_version"},
       {"missing_format_version", "[patient]\nheight_m = 1.75\nmass_kg = 70.0\n", "format_version",
@@ -157,7 +157,7 @@ const std::vector<BadFile>& bad_files() {
                   "l_initial = [2.0, 0.0, 0.0, 0.0]\n",
        "controller.rlc.l_initial[0]", "must not exceed l_max", "l_initial"},
       {"zero_speed", kPatient + "[trajectory]\npreset = \"paper\"\nspeed_factor = 0\n",
-       "trajectory.speed_factor", "must be > 0", "speed_factor"},
+       "trajectory.speed_factor", "must lie in (0, 10]", "speed_factor"},
       {"trajectory_outside_range_of_motion",
        kPatient + "[trajectory]\npreset = \"custom\"\n[trajectory.hip]\na0_deg = 0\na_deg = [20]\n"
                   "b_deg = []\n[trajectory.knee]\na0_deg = -5\na_deg = [20]\nb_deg = []\n",

@@ -26,7 +26,9 @@
 //
 // The three parts: toml_walker.hpp (ScenarioError, the checked walk over the
 // TOML tree), toml_reader.hpp (parse_scenario, load_scenario),
-// toml_writer.hpp (to_toml).
+// toml_writer.hpp (to_toml, scenario_key_reference). The reader and writer
+// walk the field tables of rlc/scenario/fields.hpp; every key, its unit,
+// default and bounds: docs/scenario-keys.md.
 #pragma once
 
 #include "rlc/scenario/toml_reader.hpp"

@@ -4,6 +4,7 @@
 // mean") and reads typed values.
 #pragma once
 
+#include "rlc/scenario/fields.hpp"
 #include "rlc/scenario/scenario.hpp"
 
 #include <toml++/toml.h>
@@ -185,7 +186,9 @@ class Table {
  public:
   Table(Context& ctx, const toml::table& t, std::string path,
         std::initializer_list<std::string_view> allowed)
-      : ctx_(&ctx), t_(&t), path_(std::move(path)), allowed_(allowed) {
+      : Table(ctx, t, std::move(path), std::vector<std::string_view>(allowed)) {}
+  Table(Context& ctx, const toml::table& t, std::string path, std::vector<std::string_view> allowed)
+      : ctx_(&ctx), t_(&t), path_(std::move(path)), allowed_(std::move(allowed)) {
     if (!path_.empty()) ctx_->record(path_, position_of(t.source()));
     for (const auto& [key, node] : t) {
       (void)node;
@@ -291,31 +294,26 @@ class Table {
     return true;
   }
 
-  template <typename E>
-  bool choice(std::string_view key, E& out,
-              std::initializer_list<std::pair<std::string_view, E>> options) const {
+  /// One of `options`' names.
+  template <typename E, std::size_t N>
+  bool choice(std::string_view key, E& out, const std::array<ChoiceName<E>, N>& options) const {
     const auto* n = get(key);
     if (!n) return false;
-    std::string list;
-    for (const auto& o : options) list.append(list.empty() ? "" : " | ").append(o.first);
+    const std::string list = Choice<E, N>{out, options}.list();
     const auto* s = n->as_string();
     if (!s) fail(key, *n, "expected a string (" + list + "), got " + type_name(*n));
     for (const auto& o : options)
-      if (s->get() == o.first) {
-        out = o.second;
+      if (s->get() == o.name) {
+        out = o.value;
         return true;
       }
     fail(key, *n, "unknown value \"" + s->get() + "\" (expected " + list + ")");
   }
-  template <typename E>
+  template <typename E, std::size_t N>
   void choice_required(std::string_view key, E& out,
-                       std::initializer_list<std::pair<std::string_view, E>> options) const {
-    if (choice(key, out, options)) return;
-    std::string list;
-    for (const auto& o : options) list.append(list.empty() ? "" : " | ").append(o.first);
-    missing(key, list);
+                       const std::array<ChoiceName<E>, N>& options) const {
+    if (!choice(key, out, options)) missing(key, Choice<E, N>{out, options}.list());
   }
-
   /// An array of numbers; size in [min_size, max_size].
   bool numbers(std::string_view key, std::vector<double>& out, std::size_t min_size,
                std::size_t max_size, const std::string& shape) const {
@@ -362,11 +360,14 @@ class Table {
   /// A sub-table (nullopt when absent); refuses a non-table value.
   std::optional<Table> table(std::string_view key,
                              std::initializer_list<std::string_view> allowed) const {
+    return table(key, std::vector<std::string_view>(allowed));
+  }
+  std::optional<Table> table(std::string_view key, std::vector<std::string_view> allowed) const {
     const auto* n = get(key);
     if (!n) return std::nullopt;
     const auto* t = n->as_table();
     if (!t) fail(key, *n, "expected a table, got " + type_name(*n));
-    return Table(*ctx_, *t, key_path(key), allowed);
+    return Table(*ctx_, *t, key_path(key), std::move(allowed));
   }
 
  private:

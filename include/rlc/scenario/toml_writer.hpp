@@ -106,6 +106,7 @@ std::string toml_rows(const Eigen::DenseBase<Derived>& m) {
 class Writer {
  public:
   void comment(std::string_view text) { out_.append("# ").append(text).append("\n"); }
+  void table(const TableSpec& t) { table(t.path, t.note); }
   void table(std::string_view name, std::string_view note = {}) {
     out_.append("\n[").append(name).append("]");
     if (!note.empty()) out_.append("  # ").append(note);
@@ -130,12 +131,55 @@ class Writer {
   std::string out_;
 };
 
+/// A field's value in TOML syntax.
+template <typename V>
+std::string toml_value(const V& m) {
+  if constexpr (std::is_same_v<V, double>) {
+    return toml_float(m);
+  } else if constexpr (std::is_same_v<V, bool>) {
+    return m ? "true" : "false";
+  } else if constexpr (std::is_same_v<V, std::string>) {
+    return toml_string(m);
+  } else if constexpr (std::is_integral_v<V>) {
+    return std::to_string(m);
+  } else if constexpr (rlc::detail::is_chrono_duration<V>::value) {
+    return std::to_string(m.count());
+  } else if constexpr (requires { V::RowsAtCompileTime; } ||
+                       std::is_same_v<V, std::vector<double>>) {
+    return toml_array(m);
+  } else if constexpr (requires { m.names; }) {  // Choice
+    return toml_string(m.name());
+  } else {  // OneOrEach: one number when every element is the same
+    const auto& v = m.value;
+    for (Eigen::Index i = 1; i < v.size(); ++i)
+      if (!(v[i] == v[0]) || std::signbit(v[i]) != std::signbit(v[0])) return toml_array(v);
+    return toml_float(v[0]);
+  }
+}
+
+/// Writes every key that `walk` lists with its value and note; an unset
+/// optional is left out, keys listed kByCode are the caller's.
+template <typename Walk>
+void write_fields(Writer& w, Walk&& walk) {
+  walk([&](const FieldSpec& f, const auto& member) {
+    using V = std::remove_cvref_t<decltype(member)>;
+    if constexpr (std::is_same_v<V, ByCode> || std::is_same_v<V, Moved>) {
+      return;
+    } else if constexpr (rlc::detail::is_std_optional<V>::value) {
+      if (member) w.key(f.key, toml_value(*member), f.note);
+    } else {
+      w.key(f.key, toml_value(member), f.note);
+    }
+  });
+}
+
 }  // namespace detail::scenario_toml
 
 /// The scenario as TOML text, every value explicit (the resolved scenario),
 /// doubles bit-exact. Throws ConfigError (scenario key path) if `s` is invalid.
 inline std::string to_toml(const Scenario& s) {
   using namespace detail::scenario_toml;
+  namespace sf = scenario_fields;
   s.validate();
   Writer w;
   w.comment("rlc scenario (TOML). Units are SI and named in the keys; joint order [hip, knee].");
@@ -144,54 +188,31 @@ inline std::string to_toml(const Scenario& s) {
   w.key("description", toml_string(s.description));
 
   const auto& p = s.patient;
-  w.table("patient", "segments from Winter's table (docs/anthropometry.md)");
-  w.key("height_m", toml_float(p.height_m), "body height, 1.0-2.5 m");
-  w.key("mass_kg", toml_float(p.mass_kg), "body mass, 20-200 kg");
-  w.key("gravity_m_s2", toml_float(p.gravity_m_s2));
-  w.key("stiffness_nm_rad", toml_array(p.stiffness_nm_rad), "passive stiffness E (eq. 3)");
-  w.key("neutral_angle_rad", toml_array(p.neutral_angle_rad), "rest angle of the stiffness");
-  w.key("damping_nms_rad", toml_array(p.damping_nms_rad), "viscous damping V (eq. 3)");
+  w.table(sf::kPatient);
+  write_fields(w, [&](auto&& f) { sf::patient_fields(p, f); });
   for (const auto& [name, seg] :
        {std::pair{"patient.thigh", &p.thigh}, std::pair{"patient.shank", &p.shank}}) {
     if (!seg->any()) continue;
-    w.table(name, "overrides of Winter's table");
-    if (seg->mass_kg) w.key("mass_kg", toml_float(*seg->mass_kg));
-    if (seg->length_m) w.key("length_m", toml_float(*seg->length_m));
-    if (seg->com_m) w.key("com_m", toml_float(*seg->com_m), "from the proximal joint");
-    if (seg->inertia_com_kgm2)
-      w.key("inertia_com_kgm2", toml_float(*seg->inertia_com_kgm2), "about the COM");
+    w.table(name, sf::kSegment.note);
+    write_fields(w, [&](auto&& f) { sf::segment_fields(*seg, f); });
   }
   for (const auto& [name, side] :
        {std::pair{"patient.left", &p.left}, std::pair{"patient.right", &p.right}}) {
     if (!side->has_value()) continue;
-    const LegSideScenario& o = **side;
-    w.table(name, "this leg of a bilateral patient; keys left out: [patient]'s");
-    if (o.height_m) w.key("height_m", toml_float(*o.height_m));
-    if (o.mass_kg) w.key("mass_kg", toml_float(*o.mass_kg));
-    if (o.stiffness_nm_rad) w.key("stiffness_nm_rad", toml_array(*o.stiffness_nm_rad));
-    if (o.damping_nms_rad) w.key("damping_nms_rad", toml_array(*o.damping_nms_rad));
-    w.key("disturbance_scale", toml_float(o.disturbance_scale), "x D(phase) on this leg");
+    w.table(name, sf::kSide.note);
+    write_fields(w, [&](auto&& f) { sf::side_fields(**side, f); });
   }
-  const auto& e = p.end_of_range;
-  w.table("patient.end_of_range", "exponential end-of-range moments (Riener & Edrich 1999)");
-  w.key("enabled", e.enabled ? "true" : "false");
-  w.key("lower_angle_rad", toml_array(e.lower_angle_rad));
-  w.key("upper_angle_rad", toml_array(e.upper_angle_rad));
-  w.key("lower_gain_nm", toml_array(e.lower_gain_nm));
-  w.key("upper_gain_nm", toml_array(e.upper_gain_nm));
-  w.key("lower_rate_per_rad", toml_array(e.lower_rate_per_rad));
-  w.key("upper_rate_per_rad", toml_array(e.upper_rate_per_rad));
+  w.table(sf::kEndOfRange);
+  write_fields(w, [&](auto&& f) { sf::end_of_range_fields(p.end_of_range, f); });
 
   const auto& t = s.trajectory;
-  w.table("trajectory", "desired gait, paper eqs. (1)-(2)");
-  w.key("preset", t.source == TrajectorySource::kPaper ? "\"paper\"" : "\"custom\"",
-        "paper | custom");
-  w.key("omega_rad_s", toml_float(t.omega_rad_s), "fundamental frequency");
-  w.key("speed_factor", toml_float(t.speed_factor), "x nominal, (0, loop.max_speed_factor]");
+  w.table(sf::kTrajectory);
+  w.key("preset", toml_value(choice(t.source, kTrajectorySourceNames)), "paper | custom");
+  write_fields(w, [&](auto&& f) { sf::trajectory_fields(t, f); });
   if (t.source == TrajectorySource::kCoefficients) {
     for (const auto& [name, f] :
          {std::pair{"trajectory.hip", &t.hip_deg}, std::pair{"trajectory.knee", &t.knee_deg}}) {
-      w.table(name, "theta = a0 + sum a_n cos(n w t) + b_n sin(n w t), degrees");
+      w.table(name, sf::kHarmonics.note);
       w.key("a0_deg", toml_float(f->a0));
       w.key("a_deg", toml_array(f->a));
       w.key("b_deg", toml_array(f->b));
@@ -199,178 +220,157 @@ inline std::string to_toml(const Scenario& s) {
   }
 
   const auto& c = s.controller;
-  const auto& g = c.rlc;
-  w.table("controller");
+  w.table(sf::kController);
   w.key("type", "\"" + c.type + "\"", "rlc | pd | computed_torque (scenario/controllers.hpp)");
-  w.table("controller.rlc", "eq. (19); every field explicit");
-  w.key("lambda", toml_array(g.lambda), "Lambda, 1/s");
-  w.key("kp", toml_array(g.kp), "K_p, N m/rad");
-  w.key("ks", toml_array(g.ks), "K_s, N m s/rad");
-  w.key("basis_size", std::to_string(g.basis_size), "N hat functions (eqs. 13-17)");
-  w.key("theta", toml_float(g.theta), "Theta_j (eq. 18)");
-  w.key("theta_per_function", toml_array(g.theta_per_function), "empty: theta for every j");
-  w.key("k_max_nm", toml_array(g.k_max_nm), "|k_j| bound, N m (inf: none)");
-  w.key("smoothing_per_cycle", toml_float(g.smoothing_per_cycle), "Q-filter on k, 0-1 (0: paper)");
-  w.key("psi", toml_float(g.psi), "psi (eq. 12)");
-  w.key("l_max", toml_array(g.l_max), "L bound (inf: none)");
-  w.key("l_initial", toml_array(g.l_initial), "L(0)");
-  w.key("dead_zone_rad_s", toml_float(g.dead_zone_rad_s), "on |e_s| in eq. 12 (0: paper)");
-  w.key("robust", g.robust == RobustTerm::kSign ? "\"sgn\"" : "\"boundary_layer\"",
-        "sgn | boundary_layer");
-  w.key("boundary_layer_rad_s", toml_float(g.boundary_layer_rad_s), "epsilon of sat(e_s/epsilon)");
-  w.key("guidance", toml_float(g.guidance), "in [0, 1]");
-  w.key("tau_max_nm", toml_array(g.tau_max_nm), "torque limit, N m (inf: none)");
-  w.key("max_dt_s", toml_float(g.max_dt_s), "longest accepted control period");
-  w.key("freeze_learning_on_saturation", g.freeze_learning_on_saturation ? "true" : "false");
-  w.key("learning_lead_s", toml_float(g.learning_lead_s), "D-hat read this far ahead (0: paper)");
-  w.table("controller.pd", "tau = -Kp e_f - Kd de_f");
-  if (c.pd_source == PdGainSource::kMatched) {
-    w.key("gains", "\"matched\"", "matched (same linear feedback as the RLC) | explicit");
-  } else {
-    w.key("gains", "\"explicit\"", "matched (same linear feedback as the RLC) | explicit");
-    w.key("kp", toml_array(c.pd.kp), "N m/rad");
-    w.key("kd", toml_array(c.pd.kd), "N m s/rad");
-    w.key("tau_max_nm", toml_array(c.pd.tau_max_nm));
-    w.key("max_dt_s", toml_float(c.pd.max_dt_s));
-  }
+  w.table(sf::kRlc);
+  write_fields(w, [&](auto&& f) { sf::rlc_fields(c.rlc, f); });
+  w.table(sf::kPd);
+  w.key("gains", toml_value(choice(c.pd_source, kPdGainSourceNames)),
+        "matched (same linear feedback as the RLC) | explicit");
+  if (c.pd_source == PdGainSource::kExplicit)
+    write_fields(w, [&](auto&& f) { sf::pd_fields(c.pd, f); });
 
   const auto& d = s.disturbance;
-  w.table("disturbance", "periodic D(phase) of eq. (3), N m");
-  w.key("type",
-        d.type == DisturbanceType::kNone   ? "\"none\""
-        : d.type == DisturbanceType::kStep ? "\"step\""
-                                           : "\"smooth\"",
-        "none | step | smooth");
+  w.table(sf::kDisturbance);
+  w.key("type", toml_value(choice(d.type, kDisturbanceTypeNames)), "none | step | smooth");
   if (d.type == DisturbanceType::kStep) {
-    w.table("disturbance.step", "amplitude while phase is in [start, start + duty)");
-    w.key("amplitude_nm", toml_array(d.step.amplitude_nm));
-    w.key("duty_fraction", toml_float(d.step.duty_fraction));
-    w.key("start_phase", toml_float(d.step.start_phase));
+    w.table(sf::kStep);
+    write_fields(w, [&](auto&& f) { sf::step_fields(d.step, f); });
   } else if (d.type == DisturbanceType::kSmooth) {
-    w.table("disturbance.smooth", "offset + sum cos_n cos(2 pi n phase) + sin_n sin(...)");
-    w.key("offset_nm", toml_array(d.smooth.offset_nm));
+    w.table(sf::kSmooth);
+    write_fields(w, [&](auto&& f) { sf::smooth_fields(d.smooth, f); });
     w.key("cos_nm", toml_rows(d.smooth.cos_nm), "[[hip...], [knee...]]");
     w.key("sin_nm", toml_rows(d.smooth.sin_nm), "[[hip...], [knee...]]");
   }
-  w.table("disturbance.noise", "Gaussian sensor noise; off while every sigma is 0");
-  w.key("position_sigma_rad", toml_array(d.noise.position_sigma_rad));
-  w.key("velocity_sigma_rad_s", toml_array(d.noise.velocity_sigma_rad_s));
-  w.key("seed", std::to_string(d.noise.seed));
+  w.table(sf::kNoise);
+  write_fields(w, [&](auto&& f) { sf::noise_fields(d.noise, f); });
 
   const auto& r = s.ropes;
-  w.table("ropes", "six ropes per leg (paper Sec. 2)");
-  w.key("geometry", r.geometry == RopeGeometrySource::kDefault ? "\"default\"" : "\"explicit\"",
+  w.table(sf::kRopes);
+  w.key("geometry", toml_value(choice(r.geometry, kRopeGeometrySourceNames)),
         "default (scaled to the patient) | explicit");
   if (r.geometry == RopeGeometrySource::kDefault) {
     if (r.hip_height_m)
       w.key("hip_height_m", toml_float(*r.hip_height_m), "above the floor");
     else
       w.comment("hip_height_m: left out = 0.530 x patient height");
-    w.key("frame_length_m", toml_float(r.frame.length_m));
-    w.key("frame_width_m", toml_float(r.frame.width_m));
-    w.key("frame_height_m", toml_float(r.frame.height_m));
+    write_fields(w, [&](auto&& f) { sf::frame_fields(r.frame, f); });
   }
-  w.key("min_rope_length_m", toml_float(r.min_rope_length_m));
-  const auto bound = [](const RopeVector<double>& v) {  // one number when all equal
-    for (int i = 1; i < kRopesPerLeg; ++i)
-      if (!(v[i] == v[0]) || std::signbit(v[i]) != std::signbit(v[0])) return toml_array(v);
-    return toml_float(v[0]);
-  };
-  w.key("tension_min_n", bound(r.tension.min_n), "N, one number or 6");
-  w.key("tension_max_n", bound(r.tension.max_n), "N, one number or 6");
+  write_fields(w, [&](auto&& f) { sf::ropes_fields(r, f); });
   // Always explicit: a key left out takes the built-in default's 50 N, not the midpoint.
-  w.key("tension_ref_n", bound(r.tension.reference()),
+  const RopeVector<double> reference = r.tension.reference();
+  w.key("tension_ref_n", toml_value(one_or_each(reference)),
         "N, reference tension T_ref (paper: (min + max)/2)");
   if (r.geometry == RopeGeometrySource::kExplicit) {
     for (const auto& rope : r.ropes) {
       w.array_table("ropes.rope");
-      w.key("anchor_m", toml_array(rope.anchor_m), "[x, y], hip frame");
-      w.key("segment", rope.segment == LegSegment::kThigh ? "\"thigh\"" : "\"shank\"");
-      w.key("along_m", toml_float(rope.along_m));
-      w.key("across_m", toml_float(rope.across_m));
+      write_fields(w, [&](auto&& f) { sf::rope_fields(rope, f); });
     }
   }
 
-  const auto& sf = s.safety;
-  w.table("safety", "SafetySupervisor limits; its period is simulation.dt_s, its tensions ropes.*");
-  w.key("position_lower_rad", toml_array(sf.position_limits.lower_rad), "range of motion");
-  w.key("position_upper_rad", toml_array(sf.position_limits.upper_rad));
-  w.key("position_margin_rad", toml_array(sf.position_margin_rad), "on measured angles");
-  w.key("trajectory_tolerance_rad", toml_float(sf.trajectory_tolerance_rad), "on the desired gait");
-  w.key("max_velocity_rad_s", toml_array(sf.max_velocity_rad_s));
-  w.key("max_position_jump_rad", toml_float(sf.max_position_jump_rad), "sensor spike");
-  w.key("max_tracking_error_rad", toml_array(sf.max_tracking_error_rad));
-  w.key("max_torque_nm", toml_array(sf.max_torque_nm));
-  w.key("max_stale_s", toml_float(sf.max_stale_s), "bridged feedback gaps (s)");
-  w.key("hold_last_command_s", toml_float(sf.hold_last_command_s),
-        "missed echo: repeat the last command");
-  w.key("rope_force_tolerance_n", toml_float(sf.rope_force_tolerance_n),
-        "measured vs commanded rope force");
-  w.key("rope_force_time_s", toml_float(sf.rope_force_time_s), "for longer than this: fault");
-  w.key("max_write_failure_s", toml_float(sf.max_write_failure_s), "bridged failed writes (s)");
-  w.key("max_infeasible_periods", std::to_string(sf.max_infeasible_periods));
-  w.key("check_plc_status", sf.check_plc_status ? "true" : "false");
-
-  w.table("loop", "ControlLoop (plc_loop); its period is simulation.dt_s");
-  w.key("max_speed_factor", toml_float(s.loop.max_speed_factor), "highest gait speed x nominal");
-  w.key("max_speed_change_per_s", toml_float(s.loop.max_speed_change_per_s),
-        "set_target_speed rate limit, 1/s");
-  w.key("io_timeout_us", std::to_string(s.loop.io_timeout_us), "transport call deadline");
-  w.key("max_sequence_lag", std::to_string(s.loop.max_sequence_lag), "periods of PLC echo lag");
-  w.key("command_watchdog_ms", std::to_string(s.loop.command_watchdog_ms),
-        "the PLC's watchdog time, written with every command");
-  w.key("safe_on_infeasible", s.loop.safe_on_infeasible ? "true" : "false",
-        "infeasible torque -> safe output");
-  w.key("prediction_horizon_s", toml_float(s.loop.prediction_horizon_s),
-        "state predicted over the link's delay (0: none)");
-  w.key("plc_cycle_s", toml_float(s.loop.plc_cycle_s), "unit of the PLC's cycle counter");
-  w.key("timed_commands", s.loop.timed_commands ? "true" : "false",
-        "commands name their PLC cycle (apply_at_cycle)");
-
-  w.table("session", "TherapySession (plc_loop; its flags override these)");
-  w.key("ramp_s", toml_float(s.session.ramp_s), "soft start / soft stop, s");
-  w.key("guidance", toml_float(s.session.guidance), "on the gait, 0..1 (changes are ramped)");
-  w.key("max_late_s", toml_float(s.session.max_late_s),
-        "late periods in a row tolerated (s; 0 or >= dt_s)");
-  w.key("late_fraction", toml_float(s.session.late_fraction),
-        "late: started this x dt after its deadline");
-  w.key("io_periods", toml_float(s.session.io_periods), "write within this x dt, read within half");
+  w.table(sf::kSafety);
+  write_fields(w, [&](auto&& f) { sf::safety_fields(s.safety, f); });
+  w.table(sf::kLoop);
+  write_fields(w, [&](auto&& f) { sf::loop_fields(s.loop, f); });
+  w.table(sf::kSession);
+  write_fields(w, [&](auto&& f) { sf::session_fields(s.session, f); });
 
   const auto& tr = s.transport;
-  const auto& cl = tr.s7.client;
-  w.table("transport");
-  w.key("kind", tr.kind == TransportKind::kStub ? "\"stub\"" : "\"plc\"", "stub | plc");
-  w.table("transport.s7", "S7 connection and data blocks (the stub stands in for the same PLC)");
-  w.key("host", toml_string(cl.host));
-  w.key("port", std::to_string(cl.port));
-  w.key("rack", std::to_string(cl.rack));
-  w.key("slot", std::to_string(cl.slot));
-  w.key("connection_type",
-        cl.connection_type == s7::ConnectionType::kPG   ? "\"pg\""
-        : cl.connection_type == s7::ConnectionType::kOP ? "\"op\""
-                                                        : "\"basic\"",
-        "pg | op | basic");
-  w.key("local_tsap", std::to_string(cl.local_tsap));
-  w.key("requested_pdu", std::to_string(cl.requested_pdu));
-  w.key("connect_timeout_ms", std::to_string(cl.connect_timeout.count()));
-  w.key("stale_reply_timeout_ms", std::to_string(cl.stale_reply_timeout.count()));
-  w.key("auto_reconnect", cl.auto_reconnect ? "true" : "false");
-  w.key("reconnect_interval_ms", std::to_string(cl.reconnect_interval.count()));
-  w.key("command_db", std::to_string(tr.s7.command_db));
-  w.key("command_offset", std::to_string(tr.s7.command_offset));
-  w.key("feedback_db", std::to_string(tr.s7.feedback_db));
-  w.key("feedback_offset", std::to_string(tr.s7.feedback_offset));
+  w.table(sf::kTransport);
+  w.key("kind", toml_value(choice(tr.kind, kTransportKindNames)), "stub | plc");
+  w.table(sf::kS7);
+  w.key("host", toml_string(tr.s7.client.host));
+  write_fields(w, [&](auto&& f) { sf::s7_fields(tr.s7, f); });
 
-  w.table("simulation");
-  w.key("cycles", std::to_string(s.simulation.cycles), "gait cycles");
-  w.key("dt_s", toml_float(s.simulation.dt_s), "control period = RK4 step");
-  w.key("output_dir", toml_string(s.simulation.output_dir));
+  w.table(sf::kSimulation);
+  write_fields(w, [&](auto&& f) { sf::simulation_fields(s.simulation, f); });
   if (s.is_bilateral()) {
-    w.table("bilateral", "both legs on one gait clock; leg 0 left, leg 1 right");
-    w.key("right_phase_offset", toml_float(s.bilateral.right_phase_offset),
-          "right phase - left phase, cycles, [0, 1)");
+    w.table(sf::kBilateral);
+    write_fields(w, [&](auto&& f) { sf::bilateral_fields(s.bilateral, f); });
   }
   return std::move(w).str();
+}
+
+}  // namespace rlc
+
+namespace rlc {
+
+/// The key reference (docs/scenario-keys.md): every table and key of a
+/// scenario file from the field tables, with its unit, its built-in default
+/// and the checks its value must pass.
+inline std::string scenario_key_reference() {
+  using namespace detail::scenario_toml;
+  namespace sf = scenario_fields;
+  const Scenario d = Scenario::builtin_default();
+  std::string out =
+      "# Scenario keys\n\n"
+      "Every key of a scenario file (TOML, `rlc/scenario/toml.hpp`), table by table, as the\n"
+      "reader, the writer and `Scenario::validate()` know it: generated from the field tables\n"
+      "of `include/rlc/scenario/fields.hpp` by `write_builtin_scenarios` (a test checks that\n"
+      "this file is current). *Default* is the built-in default scenario's value; *checked*\n"
+      "lists what the value must be (the library's own checks come on top), *plausible* what\n"
+      "a patient, drive or PLC can have. Units are SI; joint order [hip, knee].\n";
+  const auto cell = [](std::string text) {
+    for (std::size_t at = text.find('|'); at != std::string::npos; at = text.find('|', at + 2))
+      text.replace(at, 1, "\\|");
+    return text;
+  };
+  const auto table = [&](const TableSpec& t, auto&& walk) {
+    out.append("\n## [").append(t.path.empty() ? "top level" : t.path).append("]\n\n");
+    if (!t.note.empty()) out.append(t.note).append("\n\n");
+    out.append("| key | unit | default | checked | plausible | what |\n");
+    out.append("|---|---|---|---|---|---|\n");
+    walk([&](const FieldSpec& f, const auto& member) {
+      using V = std::remove_cvref_t<decltype(member)>;
+      std::string value = "-";
+      if constexpr (std::is_same_v<V, Moved>) {
+        value = "(moved)";
+      } else if constexpr (rlc::detail::is_std_optional<V>::value) {
+        value = member ? "`" + toml_value(*member) + "`" : "left out";
+      } else if constexpr (!std::is_same_v<V, ByCode>) {
+        value = "`" + toml_value(member) + "`";
+      }
+      if (f.required) value = "required";
+      std::string what(f.doc.empty() ? f.note : f.doc);
+      out.append("| `").append(f.key).append("` | ").append(cell(std::string(f.unit)));
+      out.append(" | ").append(cell(value));
+      out.append(" | ").append(f.domain ? cell(f.domain->requirement()) : "");
+      out.append(" | ").append(f.plausible ? cell(f.plausible->requirement()) : "");
+      out.append(" | ").append(cell(what)).append(" |\n");
+    });
+  };
+  const LegSideScenario side{};
+  const RopeAttachment<double> rope{};
+  table(sf::kTop, [](auto&& f) { sf::top_fields(f); });
+  table(sf::kPatient, [&](auto&& f) { sf::patient_fields(d.patient, f); });
+  table(sf::kSegment, [&](auto&& f) { sf::segment_fields(d.patient.thigh, f); });
+  table(sf::kSide, [&](auto&& f) { sf::side_fields(side, f); });
+  table(sf::kEndOfRange, [&](auto&& f) { sf::end_of_range_fields(d.patient.end_of_range, f); });
+  table(sf::kTrajectory, [&](auto&& f) { sf::trajectory_fields(d.trajectory, f); });
+  table(sf::kController, [](auto&& f) { sf::controller_fields(f); });
+  table(sf::kRlc, [&](auto&& f) { sf::rlc_fields(d.controller.rlc, f); });
+  table(sf::kPd, [&](auto&& f) {
+    sf::pd_selector_fields(f);
+    sf::pd_fields(d.controller.pd, f);
+  });
+  table(sf::kDisturbance, [](auto&& f) { sf::disturbance_fields(f); });
+  table(sf::kStep, [&](auto&& f) { sf::step_fields(d.disturbance.step, f); });
+  table(sf::kSmooth, [&](auto&& f) { sf::smooth_fields(d.disturbance.smooth, f); });
+  table(sf::kNoise, [&](auto&& f) { sf::noise_fields(d.disturbance.noise, f); });
+  table(sf::kRopes, [&](auto&& f) {
+    sf::ropes_selector_fields(f);
+    sf::frame_fields(d.ropes.frame, f);
+    sf::ropes_fields(d.ropes, f);
+  });
+  table(sf::kRope, [&](auto&& f) { sf::rope_fields(rope, f); });
+  table(sf::kSafety, [&](auto&& f) { sf::safety_fields(d.safety, f); });
+  table(sf::kLoop, [&](auto&& f) { sf::loop_fields(d.loop, f); });
+  table(sf::kSession, [&](auto&& f) { sf::session_fields(d.session, f); });
+  table(sf::kTransport, [](auto&& f) { sf::transport_fields(f); });
+  table(sf::kS7, [&](auto&& f) { sf::s7_fields(d.transport.s7, f); });
+  table(sf::kSimulation, [&](auto&& f) { sf::simulation_fields(d.simulation, f); });
+  table(sf::kBilateral, [&](auto&& f) { sf::bilateral_fields(d.bilateral, f); });
+  return out;
 }
 
 }  // namespace rlc
