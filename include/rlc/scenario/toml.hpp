@@ -24,11 +24,12 @@
 // each double in its shortest form that reads back bit-exactly
 // (std::to_chars), so parse_scenario(to_toml(s)) reproduces s exactly.
 //
-// The three parts: toml_walker.hpp (ScenarioError, the checked walk over the
-// TOML tree), toml_reader.hpp (parse_scenario, load_scenario),
-// toml_writer.hpp (to_toml, scenario_key_reference). The reader and writer
-// walk the field tables of rlc/scenario/fields.hpp; every key, its unit,
-// default and bounds: docs/scenario-keys.md.
+// The parts: toml_walker.hpp (ScenarioError, the checked walk over the TOML
+// tree), toml_fields.hpp (one field read and written), toml_reader.hpp
+// (parse_scenario, load_scenario) and toml_writer.hpp (to_toml,
+// scenario_key_reference). The reader and writer walk the field tables of
+// rlc/scenario/fields.hpp; every key, its unit, default and bounds:
+// docs/scenario-keys.md.
 #pragma once
 
 #include "rlc/scenario/toml_reader.hpp"

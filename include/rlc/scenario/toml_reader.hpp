@@ -1,9 +1,10 @@
-// Scenario files, part 2 of 3 (use rlc/scenario/toml.hpp): reading —
+// Scenario files (use rlc/scenario/toml.hpp): reading —
 // each [table] into a fresh Scenario, then Scenario::validate(), whose errors
 // are located at their key; parse_scenario and load_scenario.
 #pragma once
 
 #include "rlc/core/robot.hpp"
+#include "rlc/scenario/toml_fields.hpp"
 #include "rlc/scenario/toml_walker.hpp"
 
 #include <toml++/toml.h>
@@ -32,127 +33,6 @@ static_assert(TOML_EXCEPTIONS, "rlc/scenario/toml.hpp needs toml++ built with ex
 namespace rlc {
 
 namespace detail::scenario_toml {
-
-inline const std::string kJoints = "2 numbers [hip, knee]";
-
-/// What the reader expects of an array field.
-template <typename V>
-std::string shape_of(const FieldSpec& f) {
-  if (!f.shape.empty()) return std::string(f.shape);
-  if constexpr (requires { V::RowsAtCompileTime; }) {
-    if (V::RowsAtCompileTime == kJointsPerLeg) return kJoints;
-    return std::to_string(V::RowsAtCompileTime) + " numbers";
-  }
-  return "numbers";
-}
-
-template <typename T>
-struct is_choice : std::false_type {};
-template <typename Ref, std::size_t N>
-struct is_choice<Choice<Ref, N>> : std::true_type {};
-template <typename T>
-struct is_one_or_each : std::false_type {};
-template <typename Ref>
-struct is_one_or_each<OneOrEach<Ref>> : std::true_type {};
-
-/// One present key into `member`.
-template <typename M>
-void read_value(const Table& t, const FieldSpec& f, M&& member) {
-  using V = std::remove_cvref_t<M>;
-  auto& m = member;
-  if constexpr (std::is_same_v<V, double>) {
-    t.number(f.key, m);
-  } else if constexpr (std::is_same_v<V, bool>) {
-    t.boolean(f.key, m);
-  } else if constexpr (std::is_same_v<V, std::string>) {
-    t.text(f.key, m);
-  } else if constexpr (std::is_integral_v<V>) {
-    // The domain's range when it has both ends, else the type's.
-    std::int64_t lo = std::numeric_limits<V>::min();
-    std::int64_t hi =
-        std::cmp_less(std::numeric_limits<std::int64_t>::max(), std::numeric_limits<V>::max())
-            ? std::numeric_limits<std::int64_t>::max()
-            : static_cast<std::int64_t>(std::numeric_limits<V>::max());
-    if (f.domain && std::isfinite(f.domain->lo) && std::isfinite(f.domain->hi)) {
-      lo = static_cast<std::int64_t>(std::ceil(f.domain->lo));
-      hi = static_cast<std::int64_t>(std::floor(f.domain->hi));
-    }
-    t.integer(f.key, m, lo, hi);
-  } else if constexpr (rlc::detail::is_chrono_duration<V>::value) {
-    std::int64_t n = 0;
-    t.integer(f.key, n);
-    m = V(n);
-  } else if constexpr (requires { V::RowsAtCompileTime; }) {
-    t.vector(f.key, m, shape_of<V>(f));
-  } else if constexpr (std::is_same_v<V, std::vector<double>>) {
-    t.numbers(f.key, m, 0, kScenarioMaxBasisSize, shape_of<V>(f));
-  } else if constexpr (rlc::detail::is_std_optional<V>::value) {
-    typename V::value_type v{};
-    read_value(t, f, v);
-    m = v;
-  } else if constexpr (is_choice<V>::value) {
-    t.choice(f.key, m.value, m.names);
-  } else if constexpr (is_one_or_each<V>::value) {
-    auto& out = m.value;
-    constexpr int n = std::remove_reference_t<decltype(out)>::RowsAtCompileTime;
-    const std::string shape = "a number or " + std::to_string(n) + " numbers (one per rope)";
-    const auto* node = t.get(f.key);
-    if (node->is_array()) {
-      const auto v = t.numbers_of(t.key_path(f.key), *node, n, n, shape);
-      for (int i = 0; i < n; ++i) out[i] = v[static_cast<std::size_t>(i)];
-    } else if (node->is_number()) {
-      out.setConstant(to_double(t.context(), t.key_path(f.key), *node));
-    } else {
-      t.fail(f.key, *node, "expected " + shape + ", got " + type_name(*node));
-    }
-  } else {
-    static_assert(sizeof(V) == 0, "no reader for this field type");
-  }
-}
-
-/// What a missing required key should hold.
-template <typename V>
-std::string missing_what(const FieldSpec& f, const V& m) {
-  if constexpr (is_choice<V>::value) return m.list();
-  if constexpr (requires { V::RowsAtCompileTime; }) return shape_of<V>(f);
-  return std::string(f.doc.empty() ? f.note : f.doc);
-}
-
-/// Reads every key of a table that `walk` lists into its member; keys
-/// listed kByCode are the caller's.
-template <typename Walk>
-void read_fields(const Table& t, Walk&& walk) {
-  walk([&](const FieldSpec& f, auto&& member) {
-    using V = std::remove_cvref_t<decltype(member)>;
-    if constexpr (std::is_same_v<V, ByCode>) {
-      return;
-    } else if constexpr (std::is_same_v<V, Moved>) {
-      t.forbid(f.key, std::string(f.doc));
-    } else {
-      if (t.has(f.key))
-        read_value(t, f, member);
-      else if (f.required)
-        t.missing(f.key, missing_what(f, member));
-    }
-  });
-}
-
-/// Refuses every key that `walk` lists (a variant that is not selected); a
-/// moved key for its move.
-template <typename Walk>
-void forbid_fields(const Table& t, Walk&& walk, const std::string& reason) {
-  walk([&](const FieldSpec& f, auto&& member) {
-    const bool moved = std::is_same_v<std::remove_cvref_t<decltype(member)>, Moved>;
-    t.forbid(f.key, moved ? std::string(f.doc) : reason);
-  });
-}
-
-/// The sub-table `key` of `parent` with the keys `walk` lists and `extra`.
-template <typename Walk>
-std::optional<Table> table_of(const Table& parent, std::string_view key, Walk&& walk,
-                              std::initializer_list<std::string_view> extra = {}) {
-  return parent.table(key, field_keys(walk, extra));
-}
 
 inline void read_patient(const Table& root, Scenario& s) {
   namespace sf = scenario_fields;

@@ -1,4 +1,4 @@
-// Scenario files, part 1 of 3 (use rlc/scenario/toml.hpp): the walk over a
+// Scenario files (use rlc/scenario/toml.hpp): the walk over a
 // parsed TOML document — ScenarioError (file:line:col, key path, reason), the
 // key-path positions, and Table, which refuses unknown keys (with "did you
 // mean") and reads typed values.

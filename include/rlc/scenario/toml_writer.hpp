@@ -1,8 +1,10 @@
-// Scenario files, part 3 of 3 (use rlc/scenario/toml.hpp): writing —
-// to_toml, every value explicit and each double in its shortest bit-exact form.
+// Scenario files (use rlc/scenario/toml.hpp): writing —
+// to_toml, every value explicit and each double in its shortest bit-exact form;
+// scenario_key_reference, the text of docs/scenario-keys.md.
 #pragma once
 
 #include "rlc/scenario/scenario.hpp"
+#include "rlc/scenario/toml_fields.hpp"
 
 #include <toml++/toml.h>
 
@@ -28,152 +30,6 @@
 static_assert(TOML_EXCEPTIONS, "rlc/scenario/toml.hpp needs toml++ built with exceptions");
 
 namespace rlc {
-
-namespace detail::scenario_toml {
-
-// ---------------------------------------------------------------- writing
-
-/// Shortest decimal that reads back to exactly `v`, always TOML float syntax.
-inline std::string toml_float(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
-inline std::string toml_string(std::string_view text) {
-  std::string s = "\"";
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"':
-        s += "\\\"";
-        break;
-      case '\\':
-        s += "\\\\";
-        break;
-      case '\n':
-        s += "\\n";
-        break;
-      case '\t':
-        s += "\\t";
-        break;
-      case '\r':
-        s += "\\r";
-        break;
-      default:
-        if (c < 0x20 || c == 0x7F) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", c);
-          s += buf;
-        } else {
-          s += ch;
-        }
-    }
-  }
-  return s + "\"";
-}
-
-template <typename Derived>
-std::string toml_array(const Eigen::DenseBase<Derived>& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s.append(i ? ", " : "").append(toml_float(v(i)));
-  return s + "]";
-}
-
-inline std::string toml_array(const std::vector<double>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s.append(i ? ", " : "").append(toml_float(v[i]));
-  return s + "]";
-}
-
-template <std::size_t N>
-std::string toml_array(const std::array<double, N>& v) {
-  return toml_array(std::vector<double>(v.begin(), v.end()));
-}
-
-template <typename Derived>
-std::string toml_rows(const Eigen::DenseBase<Derived>& m) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) s.append(i ? ", " : "").append(toml_array(m.row(i)));
-  return s + "]";
-}
-
-/// Builds the text: "key = value  # comment" lines under "[table]" headers.
-class Writer {
- public:
-  void comment(std::string_view text) { out_.append("# ").append(text).append("\n"); }
-  void table(const TableSpec& t) { table(t.path, t.note); }
-  void table(std::string_view name, std::string_view note = {}) {
-    out_.append("\n[").append(name).append("]");
-    if (!note.empty()) out_.append("  # ").append(note);
-    out_.append("\n");
-  }
-  void array_table(std::string_view name, std::string_view note = {}) {
-    out_.append("\n[[").append(name).append("]]");
-    if (!note.empty()) out_.append("  # ").append(note);
-    out_.append("\n");
-  }
-  void key(std::string_view name, const std::string& value, std::string_view note = {}) {
-    std::string line = std::string(name) + " = " + value;
-    if (!note.empty()) {
-      if (line.size() < 40) line.resize(40, ' ');
-      line.append("  # ").append(note);
-    }
-    out_.append(line).append("\n");
-  }
-  std::string str() && { return std::move(out_); }
-
- private:
-  std::string out_;
-};
-
-/// A field's value in TOML syntax.
-template <typename V>
-std::string toml_value(const V& m) {
-  if constexpr (std::is_same_v<V, double>) {
-    return toml_float(m);
-  } else if constexpr (std::is_same_v<V, bool>) {
-    return m ? "true" : "false";
-  } else if constexpr (std::is_same_v<V, std::string>) {
-    return toml_string(m);
-  } else if constexpr (std::is_integral_v<V>) {
-    return std::to_string(m);
-  } else if constexpr (rlc::detail::is_chrono_duration<V>::value) {
-    return std::to_string(m.count());
-  } else if constexpr (requires { V::RowsAtCompileTime; } ||
-                       std::is_same_v<V, std::vector<double>>) {
-    return toml_array(m);
-  } else if constexpr (requires { m.names; }) {  // Choice
-    return toml_string(m.name());
-  } else {  // OneOrEach: one number when every element is the same
-    const auto& v = m.value;
-    for (Eigen::Index i = 1; i < v.size(); ++i)
-      if (!(v[i] == v[0]) || std::signbit(v[i]) != std::signbit(v[0])) return toml_array(v);
-    return toml_float(v[0]);
-  }
-}
-
-/// Writes every key that `walk` lists with its value and note; an unset
-/// optional is left out, keys listed kByCode are the caller's.
-template <typename Walk>
-void write_fields(Writer& w, Walk&& walk) {
-  walk([&](const FieldSpec& f, const auto& member) {
-    using V = std::remove_cvref_t<decltype(member)>;
-    if constexpr (std::is_same_v<V, ByCode> || std::is_same_v<V, Moved>) {
-      return;
-    } else if constexpr (rlc::detail::is_std_optional<V>::value) {
-      if (member) w.key(f.key, toml_value(*member), f.note);
-    } else {
-      w.key(f.key, toml_value(member), f.note);
-    }
-  });
-}
-
-}  // namespace detail::scenario_toml
 
 /// The scenario as TOML text, every value explicit (the resolved scenario),
 /// doubles bit-exact. Throws ConfigError (scenario key path) if `s` is invalid.
