@@ -5,10 +5,13 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace rlc {
 
@@ -78,6 +81,16 @@ inline constexpr int kRightLeg = leg_index(LegSide::kRight);  ///< leg 1
   out /= p.stem().string() + "." + std::string(to_string(static_cast<LegSide>(leg))) +
          p.extension().string();
   return out.string();
+}
+
+/// {f(0), …, f(Legs − 1)}: per-leg objects that cannot be default-constructed
+/// (controllers, supervisors, references), built in leg order.
+template <int Legs, typename F>
+auto per_leg(F&& f) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array<decltype(f(0)), std::size_t(Legs)>{f(int(I))...};
+  }
+  (std::make_index_sequence<std::size_t(Legs)>{});
 }
 
 }  // namespace rlc

@@ -175,8 +175,7 @@ class ControlLoop {
               std::array<Supervisor, Legs> supervisors = {})
       : transport_(transport),
         cfg_(validated(config, controllers)),
-        legs_(make_channels(controllers, solvers, geometry, config, supervisors,
-                            std::make_index_sequence<Legs>{})),
+        legs_(make_channels(controllers, solvers, geometry, config, supervisors)),
         clock_(Scalar(controllers[0].get().trajectory().omega_rad_s()), config.speed_factor,
                config.max_speed_factor, config.max_speed_change_per_s, config.start_phase) {}
 
@@ -332,18 +331,19 @@ class ControlLoop {
     return c;
   }
   static std::string leg_prefix(int i) { return leg_field_prefix(Legs, i); }
-  template <std::size_t... I>
   static std::array<Channel, Legs> make_channels(const Controllers& controllers,
                                                  const Solvers& solvers,
                                                  const std::array<Geometry, Legs>& geometry,
                                                  const Config& c,
-                                                 std::array<Supervisor, Legs>& supervisors,
-                                                 std::index_sequence<I...>) {
-    return {relayed(int(I), [&] {
-      return Channel(controllers[I].get(), solvers[I].get(), geometry[I],
-                     solver_limits(solvers[I].get(), c.tension_limits), c.safe_on_infeasible,
-                     std::move(supervisors[I]), int(I));
-    })...};
+                                                 std::array<Supervisor, Legs>& supervisors) {
+    return per_leg<Legs>([&](int i) {
+      const auto k = std::size_t(i);
+      return relayed(i, [&] {
+        return Channel(controllers[k].get(), solvers[k].get(), geometry[k],
+                       solver_limits(solvers[k].get(), c.tension_limits), c.safe_on_infeasible,
+                       std::move(supervisors[k]), i);
+      });
+    });
   }
   /// Runs make(); with two legs a ConfigError is re-thrown naming the leg.
   template <class Make>

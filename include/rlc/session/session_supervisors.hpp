@@ -111,11 +111,6 @@ class SessionSupervisors {
     }
     return first;
   }
-  /// The session's fault reason (kNone while not faulted).
-  FaultReason fault_reason() const noexcept {
-    const int f = fault_leg();
-    return f < 0 ? FaultReason::kNone : leg(f).fault().reason;
-  }
   /// Feedback blocks refused as torn (one block for every leg: leg 0's count).
   std::uint64_t torn_blocks() const noexcept { return leg(0).core().torn_blocks(); }
 

@@ -60,6 +60,7 @@
 #include "rlc/session/profile_handoff.hpp"
 #include "rlc/session/seqlock.hpp"
 #include "rlc/session/session_config.hpp"
+#include "rlc/session/session_leg.hpp"
 #include "rlc/session/session_log.hpp"
 #include "rlc/session/session_state.hpp"
 #include "rlc/session/session_status.hpp"
@@ -136,7 +137,7 @@ class TherapySession {
       : config_(validated(config)),
         transition_(Scalar(config.ramp_s), Scalar(config.guidance)),
         rest_(gait_postures(gait, loop_config)),
-        controllers_(make_controllers(gait, make, std::make_index_sequence<Legs>{})),
+        controllers_(make_controllers(gait, make)),
         solvers_(solvers),
         handoff_(learned_size()),
         loop_(references(controllers_), references(std::as_const(solvers_)), transport, geometry,
@@ -151,7 +152,7 @@ class TherapySession {
       for (int i = 0; i < Legs; ++i) {
         const std::string path = profile_path(i);
         if (!path.empty() && !config_.fresh_start && std::filesystem::exists(path)) {
-          load_profile_into(controller(i), path, profile_id(i));
+          load_profile_into(controllers_[std::size_t(i)], path, profile_id(i));
           legs_[std::size_t(i)].profile_loaded = true;
         }
       }
@@ -162,7 +163,7 @@ class TherapySession {
     if (!config_.log_path.empty())
       log_ = std::make_unique<SessionLog>(config_.log_path, config_.log_capacity, Legs);
     sync_controllers();
-    publish(typename Loop::Report{});
+    publish(typename Loop::Report{}, -1);
   }
 
   /// One leg (leg 0 of the blocks): `make(trajectory)` returns its controller.
@@ -312,7 +313,6 @@ class TherapySession {
   SessionState state() const noexcept { return public_state(stage_); }
   /// The state machine's stage (state_machine.hpp): finer than state().
   SessionStage stage() const noexcept { return stage_; }
-  Controller& controller(int leg = 0) noexcept { return controllers_[std::size_t(leg)]; }
   const Controller& controller(int leg = 0) const noexcept {
     return controllers_[std::size_t(leg)];
   }
@@ -339,14 +339,6 @@ class TherapySession {
   const SessionLog* log() const noexcept { return log_.get(); }
 
  private:
-  /// What the session keeps per leg beside its controller and solver.
-  struct LegState {
-    bool fresh_feedback{false};  ///< last period's block was read and this leg passed the checks
-    SessionCycleMetrics metrics;
-    SessionState last_cycle_state{SessionState::kIdle};
-    bool profile_loaded{false};
-  };
-
   static const SessionConfig& validated(const SessionConfig& c) {
     c.validate();
     return c;
@@ -379,42 +371,26 @@ class TherapySession {
     }
     return p;
   }
-  template <typename Make, std::size_t... I>
-  std::array<Controller, Legs> make_controllers(const Gait& gait, Make& make,
-                                                std::index_sequence<I...>) {
-    const auto one = [&](std::size_t i) {
-      Trajectory t(gait, rest_[i], transition_);
+  template <typename Make>
+  std::array<Controller, Legs> make_controllers(const Gait& gait, Make& make) {
+    return per_leg<Legs>([&](int i) {
+      Trajectory t(gait, rest_[std::size_t(i)], transition_);
       if constexpr (std::is_invocable_v<Make&, const Trajectory&, LegSide>)
         return make(std::as_const(t), static_cast<LegSide>(i));
       else
         return make(std::as_const(t));
-    };
-    return {one(I)...};
+    });
   }
-  template <typename T>
-  static std::array<std::reference_wrapper<T>, Legs> references(std::array<T, Legs>& a) {
-    return refs(a, std::make_index_sequence<Legs>{});
+  template <typename Array>  // std::array<T, Legs>, const or not
+  static auto references(Array& a) {
+    return per_leg<Legs>([&](int i) { return std::ref(a[std::size_t(i)]); });
   }
-  template <typename T>
-  static std::array<std::reference_wrapper<const T>, Legs> references(
-      const std::array<T, Legs>& a) {
-    return refs(a, std::make_index_sequence<Legs>{});
-  }
-  template <typename A, std::size_t... I>
-  static auto refs(A& a, std::index_sequence<I...>) {
-    using T = std::remove_reference_t<decltype(a[0])>;
-    return std::array<std::reference_wrapper<T>, Legs>{std::ref(a[I])...};
-  }
-
   std::array<Supervisor, Legs> checked_supervisors(const std::array<SupervisorSettings, Legs>& sc,
                                                    const ControlLoopConfig<Scalar>& lc) const {
-    return checked_supervisors(sc, lc, std::make_index_sequence<Legs>{});
-  }
-  template <std::size_t... I>
-  std::array<Supervisor, Legs> checked_supervisors(const std::array<SupervisorSettings, Legs>& sc,
-                                                   const ControlLoopConfig<Scalar>& lc,
-                                                   std::index_sequence<I...>) const {
-    return {Supervisors::make(int(I), controllers_[I].trajectory(), sc[I], lc, solvers_[I])...};
+    return per_leg<Legs>([&](int i) {
+      const auto k = std::size_t(i);
+      return Supervisors::make(i, controllers_[k].trajectory(), sc[k], lc, solvers_[k]);
+    });
   }
 
   bool account_deadline(const PeriodInfo& p) noexcept {
@@ -570,11 +546,7 @@ class TherapySession {
     // Mode idle went out (or the link is gone: then nothing more can be told
     // and the PLC's own watchdog takes over).
     idle_written_ = loop_.command().mode == PlcMode::kIdle;
-    for (int i = 0; i < Legs; ++i) {
-      const LegReport& r = leg_report(report, i);
-      legs_[std::size_t(i)].fresh_feedback =
-          r.read_status == TransportStatus::kOk && r.position_rad.allFinite();
-    }
+    for (int i = 0; i < Legs; ++i) legs_[std::size_t(i)].note_feedback(leg_report(report, i));
     held_periods_ += first.held_last;  // one command for every leg: held for all or none
     if (supervisors_.faulted()) {
       (void)fire(SessionEvent::kFault, double(first.time_s));  // nothing in stage fault
@@ -587,19 +559,18 @@ class TherapySession {
     }
     safe_periods_ += report.safe_output;
     for (int i = 0; i < Legs; ++i) {
-      LegState& leg = legs_[std::size_t(i)];
-      if (leg.metrics.add(leg_report(report, i))) {
-        leg.last_cycle_state = state();
-        // Every completed training cycle: a crash loses at most one cycle of learning.
-        if (stage_ == SessionStage::kTraining) handoff_.request();
-      }
+      // Every completed training cycle: a crash loses at most one cycle of learning.
+      if (legs_[std::size_t(i)].add(leg_report(report, i), state()) &&
+          stage_ == SessionStage::kTraining)
+        handoff_.request();
     }
     if constexpr (kLearns)
       handoff_.offer(controllers_);
     else
       handoff_.discard();
-    if (log_) log_->push(record(report));
-    publish(report);
+    const int fault_leg = supervisors_.fault_leg();
+    if (log_) log_->push(record(report, fault_leg));
+    publish(report, fault_leg);
   }
 
   void enter_fault(double time_s) noexcept {
@@ -610,7 +581,8 @@ class TherapySession {
     if (log_) log_->request_flush();
   }
 
-  SessionLogRecord record(const typename Loop::Report& report) const noexcept {
+  /// `fault_leg`: SessionSupervisors::fault_leg() of this period.
+  SessionLogRecord record(const typename Loop::Report& report, int fault_leg) const noexcept {
     const LegReport& first = leg_report(report, 0);
     SessionLogRecord rec;
     rec.period = first.period;
@@ -621,11 +593,12 @@ class TherapySession {
       rec.leg[std::size_t(leg)] = SessionLogLeg::of(leg_report(report, leg));
     rec.read_status = static_cast<std::uint8_t>(first.read_status);
     rec.write_status = static_cast<std::uint8_t>(first.write_status);
-    rec.fault_reason = static_cast<std::uint8_t>(supervisors_.fault_reason());
+    rec.fault_reason = static_cast<std::uint8_t>(
+        fault_leg < 0 ? FaultReason::kNone : supervisor(fault_leg).fault().reason);
     return rec;
   }
 
-  void publish(const typename Loop::Report& report) noexcept {
+  void publish(const typename Loop::Report& report, int fault_leg) noexcept {
     SessionStatus s;
     s.state = state();
     s.legs = Legs;
@@ -642,27 +615,12 @@ class TherapySession {
     s.min_tension_n = std::numeric_limits<double>::infinity();
     s.max_tension_n = -std::numeric_limits<double>::infinity();
     for (int i = 0; i < Legs; ++i) {
-      const LegState& leg = legs_[std::size_t(i)];
-      const LegReport& r = leg_report(report, i);
-      SessionLegStatus& l = s.leg[std::size_t(i)];
-      l.cycle = r.cycle;
-      l.phase = double(r.phase);
-      l.cycles_completed = leg.metrics.cycles_completed();
-      l.last_cycle_rms_rad = leg.metrics.last_rms_rad();
-      l.last_cycle_state = leg.last_cycle_state;
-      for (std::size_t k = 0; k < std::size_t(kRopesPerLeg); ++k)
-        l.tension_n[k] = double(r.tension_n[Eigen::Index(k)]);
-      if (loop_.periods() > 0) {
-        l.min_tension_n = leg.metrics.min_tension_n();
-        l.max_tension_n = leg.metrics.max_tension_n();
-      }
+      const SessionLegStatus& l = s.leg[std::size_t(i)] = legs_[std::size_t(i)].status(
+          leg_report(report, i), supervisor(i).fault().reason, loop_.periods() > 0);
       s.min_tension_n = std::min(s.min_tension_n, l.min_tension_n);
       s.max_tension_n = std::max(s.max_tension_n, l.max_tension_n);
-      l.profile_loaded = leg.profile_loaded;
-      l.fault_reason = supervisor(i).fault().reason;
-      l.last_loop_status = r.status;
     }
-    s.fault_leg = supervisors_.fault_leg();
+    s.fault_leg = fault_leg;
     if (s.fault_leg >= 0) {
       const auto& f = supervisor(s.fault_leg).fault();
       s.fault_reason = f.reason;
@@ -707,7 +665,7 @@ class TherapySession {
   SpscRing<OperatorCommand> mailbox_;
   Seqlock<SessionStatus> snapshot_;
   std::unique_ptr<SessionLog> log_;
-  std::array<LegState, Legs> legs_{};
+  std::array<SessionLeg, Legs> legs_{};
 
   SessionStage stage_{SessionStage::kIdle};
   bool idle_written_{false};

@@ -45,6 +45,7 @@
 // write_command / read_feedback are noexcept and allocation-free.
 #pragma once
 
+#include "rlc/core/robot.hpp"
 #include "rlc/core/validation.hpp"
 #include "rlc/model/disturbance.hpp"
 #include "rlc/sim/leg_plant.hpp"
@@ -94,7 +95,7 @@ class SimulatedPlc {
   /// legs share the program's period, so every period_s must be leg 0's).
   SimulatedPlc(const std::array<Config, Legs>& configs,
                const std::array<Disturbance, Legs>& disturbances)
-      : legs_(make_legs(same_period(configs), disturbances, std::make_index_sequence<Legs>{})) {
+      : legs_(make_legs(same_period(configs), disturbances)) {
     build_feedback_bytes();
   }
 
@@ -301,11 +302,9 @@ class SimulatedPlc {
     return c;
   }
 
-  template <std::size_t... I>
   static std::array<Leg, Legs> make_legs(const std::array<Config, Legs>& c,
-                                         const std::array<Disturbance, Legs>& d,
-                                         std::index_sequence<I...>) {
-    return {Leg(c[I], d[I])...};
+                                         const std::array<Disturbance, Legs>& d) {
+    return per_leg<Legs>([&](int i) { return Leg(c[std::size_t(i)], d[std::size_t(i)]); });
   }
 
   // Torque on a leg only with referenced, enabled drives, its enable bit and
