@@ -168,7 +168,7 @@ TYPED_TEST(BoundedTyped, InvalidInputGivesMinimumTensions) {
   EXPECT_TRUE(res.achieved_torque_nm.allFinite());
 }
 
-// Issue #5 target: with the default patient and gait, every torque in the box
+// The design target: with the default patient and gait, every torque in the box
 // |τ_hip| ≤ 60 N·m, |τ_knee| ≤ 25 N·m has exact bounded tensions, with margin.
 TYPED_TEST(BoundedTyped, DefaultGeometryCoversTheGaitTorqueBox) {
   using S = TypeParam;

@@ -1,4 +1,4 @@
-// Acceptance properties of the paper reproduction (issue: "the main job") on
+// Acceptance properties of the paper reproduction (the main job) on
 // the files the examples wrote. The runs are ctest fixtures (CMakeLists.txt).
 #include <gtest/gtest.h>
 

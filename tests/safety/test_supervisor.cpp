@@ -55,7 +55,7 @@ void run_good(Sup<S>& s, int n) {
 TYPED_TEST(SupervisorTyped, LegPresetIsTheHumanRangeOfMotion) {
   using S = TypeParam;
   const auto c = rlc::presets::leg_supervisor<S>();
-  // Issue 7: hip −30°…120°, knee flexion 0°…120°.
+  // The documented range of motion: hip −30°…120°, knee flexion 0°…120°.
   EXPECT_NEAR(c.position_limits.lower_rad[0], deg<S>(-30), 1e-6);
   EXPECT_NEAR(c.position_limits.upper_rad[0], deg<S>(120), 1e-6);
   EXPECT_NEAR(c.position_limits.lower_rad[1], deg<S>(0), 1e-6);

@@ -115,7 +115,7 @@ TEST(VirtualS71200OverTcp, TrainsTwentyCyclesOverATwoMillisecondLink) {
 // within the period (0.1 ms jobs, a 0.5 ms scan: a two-leg session predicts
 // nothing), at a 2 ms period with the TCP windows of the one-leg tests: the
 // session ends done and learning shows on every leg and joint, cycle 4 at
-// most half of cycle 1 (measured: 5 % to 20 %).
+// most half of cycle 1 (measured: 4 % to 20 %).
 TEST(VirtualS71200OverTcp, BothLegsOfABilateralScenarioTrainOverAFastLink) {
   Scratch s("rlc_vplc_bilateral");
   const std::string scenario =
@@ -129,7 +129,9 @@ TEST(VirtualS71200OverTcp, BothLegsOfABilateralScenarioTrainOverAFastLink) {
   VirtualPlc plc({"--job-median-ms", "0.1", "--scan-ms", "0.5", "--scenario", scenario});
   ASSERT_TRUE(plc.process.start());
   auto args = plc.plc_args(scenario);
-  for (const char* a : {"--cycles", "4", "--ramp-s", "1", "--json"}) args.push_back(a);
+  // The scenario's own 2 s soft start: a 1 s one ends with the right knee
+  // within 0.1 mrad of its range-of-motion limit (it crossed it once in a run).
+  for (const char* a : {"--cycles", "4", "--json"}) args.push_back(a);
   PlcLoopProcess p(s, args);
   ASSERT_EQ(p.wait(90s), 0) << read_text(p.err);
   const json j = json::parse(read_text(p.out));
