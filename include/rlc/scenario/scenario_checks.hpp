@@ -34,10 +34,13 @@ inline void Scenario::validate() const {
 }
 
 inline void Scenario::validate_patient() const {
-  for (const auto& [name, seg] :
-       {std::pair{"patient.thigh", &patient.thigh}, std::pair{"patient.shank", &patient.shank}})
-    check_fields(name, FieldCheck::kDomain,
-                 [&](auto&& f) { scenario_fields::segment_fields(*seg, f); });
+  // Not a structured binding: clang before 16 cannot capture one in a lambda.
+  for (const auto& entry :
+       {std::pair{"patient.thigh", &patient.thigh}, std::pair{"patient.shank", &patient.shank}}) {
+    const SegmentOverride& seg = *entry.second;
+    check_fields(entry.first, FieldCheck::kDomain,
+                 [&](auto&& f) { scenario_fields::segment_fields(seg, f); });
+  }
   const auto leg = leg_parameters();
   detail::relay_config_error({{"", "patient."}}, [&] { leg.validate(); });
   validate_sides();

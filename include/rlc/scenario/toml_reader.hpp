@@ -42,9 +42,10 @@ inline void read_patient(const Table& root, Scenario& s) {
       table_of(root, "patient", walk, {"thigh", "shank", "end_of_range", "left", "right"});
   if (!p) root.missing("patient", "a [patient] table with height_m and mass_kg");
   read_fields(*p, walk);
-  for (const auto& [name, seg] : {std::pair{"thigh", &d.thigh}, std::pair{"shank", &d.shank}}) {
-    const auto seg_walk = [&](auto&& f) { sf::segment_fields(*seg, f); };
-    if (const auto t = table_of(*p, name, seg_walk)) read_fields(*t, seg_walk);
+  for (const auto& entry : {std::pair{"thigh", &d.thigh}, std::pair{"shank", &d.shank}}) {
+    SegmentOverride& seg = *entry.second;  // not a binding: clang < 16 cannot capture one
+    const auto seg_walk = [&](auto&& f) { sf::segment_fields(seg, f); };
+    if (const auto t = table_of(*p, entry.first, seg_walk)) read_fields(*t, seg_walk);
   }
   for (const auto& [name, side] : {std::pair{"left", &d.left}, std::pair{"right", &d.right}}) {
     LegSideScenario o;

@@ -46,17 +46,20 @@ inline std::string to_toml(const Scenario& s) {
   const auto& p = s.patient;
   w.table(sf::kPatient);
   write_fields(w, [&](auto&& f) { sf::patient_fields(p, f); });
-  for (const auto& [name, seg] :
+  // Not structured bindings: clang before 16 cannot capture one in a lambda.
+  for (const auto& entry :
        {std::pair{"patient.thigh", &p.thigh}, std::pair{"patient.shank", &p.shank}}) {
-    if (!seg->any()) continue;
-    w.table(name, sf::kSegment.note);
-    write_fields(w, [&](auto&& f) { sf::segment_fields(*seg, f); });
+    const SegmentOverride& seg = *entry.second;
+    if (!seg.any()) continue;
+    w.table(entry.first, sf::kSegment.note);
+    write_fields(w, [&](auto&& f) { sf::segment_fields(seg, f); });
   }
-  for (const auto& [name, side] :
+  for (const auto& entry :
        {std::pair{"patient.left", &p.left}, std::pair{"patient.right", &p.right}}) {
-    if (!side->has_value()) continue;
-    w.table(name, sf::kSide.note);
-    write_fields(w, [&](auto&& f) { sf::side_fields(**side, f); });
+    if (!entry.second->has_value()) continue;
+    const LegSideScenario& side = **entry.second;
+    w.table(entry.first, sf::kSide.note);
+    write_fields(w, [&](auto&& f) { sf::side_fields(side, f); });
   }
   w.table(sf::kEndOfRange);
   write_fields(w, [&](auto&& f) { sf::end_of_range_fields(p.end_of_range, f); });
