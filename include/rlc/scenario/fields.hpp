@@ -89,6 +89,10 @@ inline FieldBound at_most(double hi, std::string_view why = {}) {
 inline FieldBound within(double lo, double hi, std::string_view why = {}) {
   return {.lo = lo, .hi = hi, .why = why};
 }
+/// A disturbance torque on a joint: a heavy patient's stance load is < 200 N m.
+inline FieldBound joint_load() {
+  return {.lo = -500, .hi = 500, .why = "N m, above any joint load"};
+}
 /// [0, hi], or +inf for no limit.
 inline FieldBound up_to_or_unbounded(double hi, std::string_view why) {
   return {.lo = 0, .hi = hi, .inf_unbounded = true, .why = why};
@@ -446,7 +450,7 @@ void step_fields(S& s, F&& field) {
   field({.key = "amplitude_nm",
          .unit = "N m",
          .doc = "D while the phase is in the step",
-         .plausible = within(-500, 500, "N m, above any joint load")},
+         .plausible = joint_load()},
         s.amplitude_nm);
   field({.key = "duty_fraction", .doc = "the step's share of the cycle, [0, 1]"}, s.duty_fraction);
   field({.key = "start_phase", .doc = "where the step begins, [0, 1)"}, s.start_phase);
@@ -456,7 +460,7 @@ void smooth_fields(S& s, F&& field) {
   field({.key = "offset_nm",
          .unit = "N m",
          .doc = "constant term per joint",
-         .plausible = within(-500, 500, "N m, above any joint load"),
+         .plausible = joint_load(),
          .required = true},
         s.offset_nm);
   field({.key = "cos_nm", .unit = "N m", .note = "[[hip...], [knee...]]", .required = true},

@@ -256,7 +256,7 @@ inline void Scenario::validate_plausibility() const {
             [&](auto&& f) { scenario_fields::step_fields(disturbance.step, f); });
   plausible("disturbance.smooth",
             [&](auto&& f) { scenario_fields::smooth_fields(disturbance.smooth, f); });
-  const FieldBound load = field_bounds::within(-500, 500, "N m, above any joint load");
+  const FieldBound load = field_bounds::joint_load();
   for (Eigen::Index j = 0; j < disturbance.smooth.cos_nm.rows(); ++j) {
     detail::check_bound(detail::indexed("disturbance.smooth.cos_nm", j), load,
                         disturbance.smooth.cos_nm.row(j).transpose().eval());

@@ -110,10 +110,11 @@ inline void read_controller(const Table& root, Scenario& s) {
   }
   PdGains<double, 2> pd{};
   const auto pd_walk = [&](auto&& f) { sf::pd_fields(pd, f); };
-  const auto pd_keys = field_keys([](auto&& f) { sf::pd_selector_fields(f); });
-  std::vector<std::string_view> keys = field_keys(pd_walk);
-  keys.insert(keys.begin(), pd_keys.begin(), pd_keys.end());
-  if (const auto p = c->table("pd", keys)) {
+  const auto pd_keys = field_keys([&](auto&& f) {
+    sf::pd_selector_fields(f);
+    sf::pd_fields(pd, f);
+  });
+  if (const auto p = c->table("pd", pd_keys)) {
     p->choice_required("gains", d.pd_source, kPdGainSourceNames);
     if (d.pd_source == PdGainSource::kMatched)
       forbid_fields(*p, pd_walk,
@@ -176,10 +177,11 @@ inline void read_ropes(const Table& root, Scenario& s) {
   auto& d = s.ropes;
   const auto frame_walk = [&](auto&& f) { sf::frame_fields(d.frame, f); };
   const auto walk = [&](auto&& f) { sf::ropes_fields(d, f); };
-  std::vector<std::string_view> keys = field_keys([](auto&& f) { sf::ropes_selector_fields(f); });
-  for (const auto& more : {field_keys(frame_walk), field_keys(walk)})
-    keys.insert(keys.end(), more.begin(), more.end());
-  const auto t = root.table("ropes", keys);
+  const auto t = root.table("ropes", field_keys([&](auto&& f) {
+                              sf::ropes_selector_fields(f);
+                              frame_walk(f);
+                              walk(f);
+                            }));
   if (!t) return;
   t->choice_required("geometry", d.geometry, kRopeGeometrySourceNames);
   if (d.geometry == RopeGeometrySource::kDefault) {
